@@ -1,0 +1,260 @@
+"""Training-recipe ablation harness (the training-recipe issue).
+
+Trains named configurations of an algorithm on the Phantom Omni plant for a step budget with several
+seeds, evaluates the deterministic policy on the paper's protocol (DFENV, fixed start, 3000 steps)
+every ``--eval-every`` steps, and writes one JSON per (config, seed) plus an aggregated markdown
+table and learning-curve PNG under ``benchmarks/results/recipe/``.
+
+    python benchmarks/recipe.py run --configs physical_negdist_short --seeds 0 1 2 --steps 100000
+    python benchmarks/recipe.py report
+
+Runs are independent processes (``--jobs`` in parallel, one torch thread each); a (config, seed)
+whose JSON already holds the requested budget is skipped, so an interrupted sweep resumes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+RESULTS = Path(__file__).resolve().parent / "results" / "recipe"
+
+# Episode design for training only: short episodes from random reference phases, starting near the
+# reference. Evaluation always uses the paper's protocol.
+SHORT_EPISODES = {"max_episode_steps": 500, "random_reference_phase": True, "start_near_reference": True, "initial_noise": 0.05}
+
+SAC_TABLE_A2 = {
+    "learning_rate": 3e-4,
+    "buffer_size": 1_000_000,
+    "learning_starts": 5000,
+    "batch_size": 256,
+    "tau": 0.005,
+    "gamma": 0.99,
+    "train_freq": 1,
+    "gradient_steps": 1,
+}
+
+
+def _config(env: dict[str, Any], normalize: bool = False, **algo: Any) -> dict[str, Any]:
+    hyper = dict(SAC_TABLE_A2)
+    hyper.update(algo)
+    return {"env_kwargs": env, "normalize": normalize, "algo_kwargs": hyper}
+
+
+CONFIGS: dict[str, dict[str, Any]] = {
+    # The SPEC reading of Eq. 23 with Table A2 as a new user would run it.
+    "spec_raw_full": _config({"reward": "exp"}),
+    # Observation scaling.
+    "raw_negdist_short": _config({"reward": "negative_distance", **SHORT_EPISODES}, gamma=0.98),
+    "vecnorm_negdist_short": _config({"reward": "negative_distance", **SHORT_EPISODES}, normalize=True, gamma=0.98),
+    "physical_negdist_short": _config({"reward": "negative_distance", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98),
+    # Reward readings (physical scaling, short episodes).
+    "physical_exp_short": _config({"reward": "exp", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98),
+    "physical_reciprocal_short": _config({"reward": "reciprocal", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98),
+    "physical_neglog_short": _config({"reward": "negative_log", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98),
+    "physical_negdist_short_torque": _config(
+        {"reward": "negative_distance", "observation_scale": "physical", "torque_penalty": 0.1, **SHORT_EPISODES}, gamma=0.98
+    ),
+    # Episode design and discount.
+    "physical_negdist_full": _config({"reward": "negative_distance", "observation_scale": "physical"}, gamma=0.98),
+    "physical_negdist_short_g099": _config({"reward": "negative_distance", "observation_scale": "physical", **SHORT_EPISODES}),
+    "physical_negdist_short_g095": _config({"reward": "negative_distance", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.95),
+    # Update-to-data ratio.
+    "physical_negdist_short_tf4": _config(
+        {"reward": "negative_distance", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98, train_freq=4, gradient_steps=4
+    ),
+    "physical_negdist_short_utd2": _config(
+        {"reward": "negative_distance", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98, gradient_steps=2
+    ),
+}
+
+PROTOCOL_KEYS = ("max_episode_steps", "random_reference_phase", "start_near_reference", "initial_noise")
+
+
+def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dict[str, Any]:
+    """Train one (config, seed) and return its learning curve; writes the JSON as it goes."""
+    import numpy as np
+    import torch
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    import phantom_omni  # noqa: F401
+    from sb3_slgail.evaluation import evaluate_tracking
+
+    torch.set_num_threads(1)
+    cfg = CONFIGS[name]
+    path = RESULTS / f"{algo}__{name}__seed{seed}.json"
+    env_kwargs = cfg["env_kwargs"]
+    eval_kwargs = {k: v for k, v in env_kwargs.items() if k not in PROTOCOL_KEYS}
+    venv = make_vec_env("PhantomOmniTracking-v0", n_envs=1, seed=seed, env_kwargs=env_kwargs)
+    if cfg["normalize"]:
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
+    algo_cls = _algo_class(algo)
+    model = algo_cls("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **cfg["algo_kwargs"])
+    record: dict[str, Any] = {
+        "algo": algo, "config": name, "seed": seed, "budget": steps, "settings": copy.deepcopy(cfg),
+        "curve": [], "complete": False,
+    }
+    start = time.time()
+
+    def evaluate(step: int) -> None:
+        res = evaluate_tracking(model, seeds=[0], environments=["DFENV"], env_kwargs=eval_kwargs,
+                                vec_normalize=model.get_vec_normalize_env())["DFENV"]
+        point = {"step": step, "wall_time": time.time() - start,
+                 **{k: res[k]["mean"] for k in ("aae", "rmse", "aat")}, "return": res["return"]["mean"]}
+        record["curve"].append(point)
+        print(f"[{name} seed {seed}] step {step}: AAE mm {np.round(np.array(point['aae']) * 1e3, 1)} "
+              f"AAT {np.round(point['aat'], 2)} ({point['wall_time']:.0f}s)", flush=True)
+        _write(path, record)
+
+    class EvalEvery(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps % eval_every == 0:
+                evaluate(self.num_timesteps)
+            return True
+
+    model.learn(steps, callback=EvalEvery())
+    if not record["curve"] or record["curve"][-1]["step"] != steps:
+        evaluate(steps)
+    final = evaluate_tracking(model, seeds=[0, 1, 2], environments=["DFENV", "DENV"], env_kwargs=eval_kwargs,
+                              vec_normalize=model.get_vec_normalize_env())
+    record["final"] = final
+    record["wall_time"] = time.time() - start
+    record["complete"] = True
+    _write(path, record)
+    return record
+
+
+def _algo_class(algo: str):
+    if algo == "sac":
+        from stable_baselines3 import SAC
+
+        return SAC
+    if algo == "recurrent_sac":
+        from sb3_slgail import RecurrentSAC
+
+        return RecurrentSAC
+    raise ValueError(f"unknown algo {algo!r}")
+
+
+def _write(path: Path, record: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(record, indent=1))
+    tmp.replace(path)
+
+
+def _done(algo: str, name: str, seed: int, steps: int) -> bool:
+    path = RESULTS / f"{algo}__{name}__seed{seed}.json"
+    if not path.exists():
+        return False
+    rec = json.loads(path.read_text())
+    return rec.get("complete") and rec.get("budget", 0) >= steps
+
+
+def report() -> None:
+    """Aggregate every JSON under results/recipe into summary.md and curves.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    records = [json.loads(p.read_text()) for p in sorted(RESULTS.glob("*__*__seed*.json"))]
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in records:
+        groups.setdefault((r["algo"], r["config"]), []).append(r)
+    lines = [
+        "# Training-recipe ablation",
+        "",
+        "Evaluation: deterministic policy, paper protocol (fixed start, 3000 steps, paper reference).",
+        "Final AAE/RMSE in mm per axis (X, Y, Z) and AAT in N·m per joint, DFENV, median over seeds",
+        "(each seed's value is its last evaluation). Made by `python benchmarks/recipe.py run ...` then",
+        "`python benchmarks/recipe.py report`; the per-run JSONs beside this file hold every curve.",
+        "",
+        "| algo | config | budget | seeds | AAE X | AAE Y | AAE Z | RMSE X | RMSE Y | RMSE Z | AAT 1 | AAT 2 | AAT 3 | DENV AAE (X, Y, Z) | wall time/seed (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (algo, name), runs in sorted(groups.items()):
+        last = [r["curve"][-1] for r in runs if r["curve"]]
+        if not last:
+            continue
+        aae = np.median([p["aae"] for p in last], axis=0) * 1e3
+        rmse = np.median([p["rmse"] for p in last], axis=0) * 1e3
+        aat = np.median([p["aat"] for p in last], axis=0)
+        denv = [r["final"]["DENV"]["aae"]["mean"] for r in runs if r.get("final")]
+        denv_s = ", ".join(f"{v:.1f}" for v in np.median(denv, axis=0) * 1e3) if denv else "–"
+        budget = max(p["step"] for p in last)
+        complete = sum(r.get("complete", False) for r in runs)
+        wall = np.median([p["wall_time"] for p in last])
+        seeds_s = f"{len(runs)}" + ("" if complete == len(runs) else f" ({complete} complete)")
+        cells = [f"{v:.1f}" for v in (*aae, *rmse)] + [f"{v:.2f}" for v in aat]
+        lines.append(f"| {algo} | {name} | {budget} | {seeds_s} | " + " | ".join(cells) + f" | {denv_s} | {wall:.0f} |")
+    (RESULTS / "summary.md").write_text("\n".join(lines) + "\n")
+
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5), sharex=True)
+    for (algo, name), runs in sorted(groups.items()):
+        for k, ax in enumerate(axes):
+            curves = [([p["step"] for p in r["curve"]], [p["aae"][k] * 1e3 for p in r["curve"]]) for r in runs]
+            n = min(len(c[0]) for c in curves)
+            if n == 0:
+                continue
+            steps = curves[0][0][:n]
+            med = np.median([c[1][:n] for c in curves], axis=0)
+            ax.plot(steps, med, label=f"{algo}/{name}")
+    for k, ax in enumerate(axes):
+        ax.set_title(f"AAE {'XYZ'[k]} (DFENV, median over seeds)")
+        ax.set_xlabel("training steps")
+        ax.set_ylabel("AAE (mm)")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[-1].legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(RESULTS / "curves.png", dpi=90)
+    print((RESULTS / "summary.md").read_text())
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="train configurations")
+    run.add_argument("--configs", nargs="+", default=["physical_negdist_short"], help=f"any of {sorted(CONFIGS)}")
+    run.add_argument("--seeds", nargs="+", type=int, default=[0])
+    run.add_argument("--steps", type=int, default=100_000)
+    run.add_argument("--eval-every", type=int, default=10_000)
+    run.add_argument("--algo", default="sac", choices=["sac", "recurrent_sac"])
+    run.add_argument("--jobs", type=int, default=1)
+    sub.add_parser("report", help="aggregate results into summary.md and curves.png")
+    sub.add_parser("list", help="list configurations")
+    args = parser.parse_args(argv)
+    if args.command == "list":
+        for name, cfg in CONFIGS.items():
+            print(name, json.dumps(cfg))
+        return
+    if args.command == "report":
+        report()
+        return
+    unknown = [c for c in args.configs if c not in CONFIGS]
+    if unknown:
+        sys.exit(f"unknown configuration(s) {unknown}; known: {sorted(CONFIGS)}")
+    jobs = [(c, s) for s in args.seeds for c in args.configs if not _done(args.algo, c, s, args.steps)]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        futures = [pool.submit(run_one, c, s, args.steps, args.eval_every, args.algo) for c, s in jobs]
+        for f in futures:
+            f.result()
+    report()
+
+
+if __name__ == "__main__":
+    main()

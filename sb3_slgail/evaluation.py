@@ -1,0 +1,199 @@
+"""Tracking metrics (paper Eqs. 27–29) and the paper's evaluation protocol in DFENV and DENV.
+
+Per axis ``i`` of the tip error ``e = x − x_d`` and per joint ``j`` of the applied torque τ (after
+saturation, disturbance excluded), over all T steps of an episode::
+
+    RMSE_i = sqrt(mean_t e_i²)      AAE_i = mean_t |e_i|      AAT_j = mean_t |τ_j|
+
+The protocol (SPEC §2): the paper's reference from phase 0, θ(0) = (0.3, 0.3, 0.8), θ̇(0) = 0, no start
+noise, 3000 steps; DFENV without disturbance, DENV with Eq. 26. Any object with SB3's
+``predict(obs, state, episode_start, deterministic)`` is a policy here: SB3 models, recurrent ones
+(their state is threaded through) and :class:`phantom_omni.controllers.ComputedTorqueController`.
+Seeds select the disturbance draws (DENV) and the policy's noise when not deterministic; the seeds
+run side by side in one vectorised env.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Protocol, Sequence
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
+
+import phantom_omni  # noqa: F401  (registers the envs)
+from phantom_omni import DENV_ID, DFENV_ID
+
+__all__ = [
+    "PROTOCOL",
+    "ENVIRONMENTS",
+    "TrackingMetrics",
+    "Rollout",
+    "tracking_metrics",
+    "rollout",
+    "evaluate_tracking",
+]
+
+PROTOCOL: dict[str, Any] = {
+    "reference": "paper",
+    "reference_kwargs": None,
+    "max_episode_steps": 3000,
+    "dt": 0.01,
+    "initial_theta": (0.3, 0.3, 0.8),
+    "initial_noise": 0.0,
+    "start_near_reference": False,
+    "random_reference_phase": False,
+}
+"""Env settings the paper's evaluation fixes, whatever the policy was trained with."""
+
+ENVIRONMENTS: dict[str, str] = {"DFENV": DFENV_ID, "DENV": DENV_ID}
+
+
+class Policy(Protocol):
+    def predict(self, observation, state=None, episode_start=None, deterministic=False): ...
+
+
+@dataclass
+class TrackingMetrics:
+    """AAE and RMSE per axis (m), AAT per joint (N·m) of one episode (Eqs. 27–29)."""
+
+    aae: np.ndarray
+    rmse: np.ndarray
+    aat: np.ndarray
+
+    def as_dict(self) -> dict[str, list[float]]:
+        return {"aae": self.aae.tolist(), "rmse": self.rmse.tolist(), "aat": self.aat.tolist()}
+
+
+def tracking_metrics(errors: np.ndarray, torques: np.ndarray) -> TrackingMetrics:
+    """Metrics of Eqs. 27–29 from errors (T, 3) in metres and applied torques (T, 3) in N·m."""
+    errors = np.asarray(errors, dtype=np.float64)
+    torques = np.asarray(torques, dtype=np.float64)
+    if errors.ndim != 2 or errors.shape[1] != 3 or torques.shape != errors.shape:
+        raise ValueError(f"errors and torques must both have shape (T, 3), got {errors.shape} and {torques.shape}")
+    if errors.shape[0] == 0:
+        raise ValueError("cannot compute tracking metrics of an empty episode")
+    return TrackingMetrics(
+        aae=np.mean(np.abs(errors), axis=0),
+        rmse=np.sqrt(np.mean(errors**2, axis=0)),
+        aat=np.mean(np.abs(torques), axis=0),
+    )
+
+
+@dataclass
+class Rollout:
+    """Per-step records of a batch of evaluation episodes, arrays of shape (n_seeds, T, 3)."""
+
+    errors: np.ndarray
+    torques: np.ndarray
+    tip: np.ndarray
+    target: np.ndarray
+    disturbance: np.ndarray
+    rewards: np.ndarray  # (n_seeds, T)
+    seeds: list[int] = field(default_factory=list)
+
+    def metrics(self) -> list[TrackingMetrics]:
+        return [tracking_metrics(e, t) for e, t in zip(self.errors, self.torques)]
+
+
+def make_protocol_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> gym.Env:
+    """``gym.make(env_id)`` with the user's env options, the paper's protocol forced on top."""
+    kwargs = {k: v for k, v in (env_kwargs or {}).items() if k not in ("disturbance_probability",)}
+    kwargs.update(PROTOCOL)
+    return gym.make(env_id, **kwargs)
+
+
+def rollout(
+    policy: Policy,
+    env_id: str = DFENV_ID,
+    seeds: Sequence[int] = (0,),
+    env_kwargs: Mapping[str, Any] | None = None,
+    vec_normalize: VecNormalize | str | None = None,
+    deterministic: bool = True,
+    env_factory: Callable[[], gym.Env] | None = None,
+) -> Rollout:
+    """Run one protocol episode per seed, side by side, and record errors, torques and positions.
+
+    :param policy: anything with SB3's ``predict``
+    :param env_id: ``PhantomOmniTracking-v0`` (DFENV) or ``PhantomOmniTrackingDisturbed-v0`` (DENV)
+    :param seeds: one episode per seed
+    :param env_kwargs: options the policy was trained with (e.g. ``observation_scale``); the protocol
+        keys of :data:`PROTOCOL` are forced
+    :param vec_normalize: VecNormalize statistics (object or path of ``vecnormalize.pkl``) the policy
+        was trained with; applied to observations only, frozen
+    :param deterministic: use the policy's deterministic action
+    :param env_factory: build the env yourself instead (advanced; bypasses the protocol)
+    """
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("need at least one seed")
+    factory = env_factory or (lambda: make_protocol_env(env_id, env_kwargs))
+    envs = [factory() for _ in seeds]
+    # Seed each env's own reset (VecEnv.seed(s) would give env i the seed s + i).
+    obs = np.stack([env.reset(seed=seed)[0] for env, seed in zip(envs, seeds)])
+    venv: VecEnv = DummyVecEnv([lambda env=env: env for env in envs])
+    if vec_normalize is not None:
+        venv = _frozen_vecnormalize(vec_normalize, venv)
+        obs = venv.normalize_obs(obs)
+    n_steps = envs[0].unwrapped.max_episode_steps
+    n = len(seeds)
+    shape = (n, n_steps, 3)
+    rec = {k: np.zeros(shape) for k in ("errors", "torques", "tip", "target", "disturbance")}
+    rewards = np.zeros((n, n_steps))
+    state = None
+    episode_start = np.ones(n, dtype=bool)
+    for t in range(n_steps):
+        action, state = policy.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        obs, reward, _, infos = venv.step(np.asarray(action).reshape(n, -1))
+        episode_start = np.zeros(n, dtype=bool)
+        rewards[:, t] = venv.get_original_reward() if isinstance(venv, VecNormalize) else reward
+        for i, info in enumerate(infos):
+            rec["errors"][i, t] = info["tracking_error"]
+            rec["torques"][i, t] = info["torque"]
+            rec["tip"][i, t] = info["tip_position"]
+            rec["target"][i, t] = info["target_position"]
+            rec["disturbance"][i, t] = info["disturbance"]
+    venv.close()
+    return Rollout(rewards=rewards, seeds=seeds, **rec)
+
+
+def _frozen_vecnormalize(stats: VecNormalize | str, venv: VecEnv) -> VecNormalize:
+    if isinstance(stats, VecNormalize):
+        wrapped = VecNormalize(venv, norm_obs=stats.norm_obs, norm_reward=False, clip_obs=stats.clip_obs)
+        wrapped.obs_rms = stats.obs_rms.copy() if hasattr(stats.obs_rms, "copy") else stats.obs_rms
+        wrapped.epsilon = stats.epsilon
+    else:
+        wrapped = VecNormalize.load(str(stats), venv)
+    wrapped.training = False
+    wrapped.norm_reward = False
+    return wrapped
+
+
+def evaluate_tracking(
+    policy: Policy,
+    seeds: Sequence[int] = (0, 1, 2),
+    environments: Sequence[str] = ("DFENV", "DENV"),
+    env_kwargs: Mapping[str, Any] | None = None,
+    vec_normalize: VecNormalize | str | None = None,
+    deterministic: bool = True,
+) -> dict[str, Any]:
+    """Evaluate ``policy`` on the paper's protocol; returns per-env mean/std/per-seed metrics and return.
+
+    Result layout: ``{"DFENV": {"aae": {"mean": [..3], "std": [..3], "per_seed": [[..3], ...]},
+    "rmse": ..., "aat": ..., "return": {...}, "seeds": [...]}, "DENV": ...}``.
+    """
+    results: dict[str, Any] = {}
+    for name in environments:
+        if name not in ENVIRONMENTS:
+            raise ValueError(f"unknown environment {name!r}; choose from {sorted(ENVIRONMENTS)}")
+        ro = rollout(policy, ENVIRONMENTS[name], seeds, env_kwargs, vec_normalize, deterministic)
+        metrics = ro.metrics()
+        entry: dict[str, Any] = {"seeds": list(ro.seeds)}
+        for key in ("aae", "rmse", "aat"):
+            per_seed = np.array([getattr(m, key) for m in metrics])
+            entry[key] = {"mean": per_seed.mean(0).tolist(), "std": per_seed.std(0).tolist(), "per_seed": per_seed.tolist()}
+        returns = ro.rewards.sum(axis=1)
+        entry["return"] = {"mean": float(returns.mean()), "std": float(returns.std()), "per_seed": returns.tolist()}
+        results[name] = entry
+    return results
