@@ -33,6 +33,8 @@ __all__ = [
     "tracking_metrics",
     "rollout",
     "evaluate_tracking",
+    "geometric_floor",
+    "make_protocol_env",
 ]
 
 PROTOCOL: dict[str, Any] = {
@@ -197,3 +199,17 @@ def evaluate_tracking(
         entry["return"] = {"mean": float(returns.mean()), "std": float(returns.std()), "per_seed": returns.tolist()}
         results[name] = entry
     return results
+
+
+def geometric_floor(n_steps: int = 3000, dt: float = 0.01) -> TrackingMetrics:
+    """Error of the best possible tip path on the paper's reference: x_d projected onto the workspace.
+
+    SPEC §2: about 22 % of Eq. 25 lies outside ``|x| ≤ l2 + l3``; the closest reachable point is the
+    radial projection, so no controller can have a smaller error at any step. AAT is reported as 0.
+    """
+    from phantom_omni import dynamics
+    from phantom_omni.references import PaperReference
+
+    target = PaperReference().position(dt * np.arange(1, n_steps + 1))
+    best = dynamics.forward_kinematics(dynamics.inverse_kinematics(target))
+    return tracking_metrics(best - target, np.zeros_like(target))

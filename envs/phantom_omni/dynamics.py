@@ -50,7 +50,7 @@ __all__ = [
     "Integrator",
 ]
 
-_JIT = dict(cache=True)
+_JIT = dict(cache=True, error_model="numpy")
 
 
 @dataclass(frozen=True)
@@ -106,11 +106,11 @@ DEFAULT_PARAMS = PhantomOmniParams()
 
 
 @numba.njit(**_JIT)
-def _terms(p, q, dq):
-    """M entries, C θ̇ and G for one state. Returns (m11, m22, m23, m33, cq0, cq1, cq2, g1, g2)."""
+def _terms(p, q1, q2, d0, d1, d2):
+    """M entries, C θ̇ and G of one state (θ1 does not enter). Returns (m11, m22, m23, m33, Cθ̇, G1, G2)."""
     g, k1, k2, k3, k4, k5, k6 = p[0], p[3], p[4], p[5], p[6], p[7], p[8]
-    s2, c2 = np.sin(q[1]), np.cos(q[1])
-    s3, c3 = np.sin(q[2]), np.cos(q[2])
+    s2, c2 = np.sin(q1), np.cos(q1)
+    s3, c3 = np.sin(q2), np.cos(q2)
     s23 = s2 * c3 + c2 * s3
     c23 = c2 * c3 - s2 * s3
     s223 = s2 * c23 + c2 * s23  # sin(2θ2 + θ3)
@@ -120,71 +120,60 @@ def _terms(p, q, dq):
     a1 = k2 * c2 * s2 + k3 * c23 * s23 + k4 * s223
     a2 = k3 * c23 * s23 + k4 * c2 * s23
     a3 = k4 * s3
-    d1, d2, d3 = dq[0], dq[1], dq[2]
-    cq0 = (-a1 * d2 - a2 * d3) * d1 - a1 * d1 * d2 - a2 * d1 * d3
-    cq1 = a1 * d1 * d1 - a3 * d3 * d2 - a3 * (d2 + d3) * d3
-    cq2 = a2 * d1 * d1 + a3 * d2 * d2
+    cq0 = (-a1 * d1 - a2 * d2) * d0 - a1 * d0 * d1 - a2 * d0 * d2
+    cq1 = a1 * d0 * d0 - a3 * d2 * d1 - a3 * (d1 + d2) * d2
+    cq2 = a2 * d0 * d0 + a3 * d1 * d1
     g1 = g * k5 * c2 + g * k6 * c23
     g2 = g * k6 * c23
     return m11, m22, m23, k3, cq0, cq1, cq2, g1, g2
 
 
 @numba.njit(**_JIT)
-def _accel(p, q, dq, tau, out):
-    """θ̈ = M⁻¹ (τ − C θ̇ − G) for one state, written into ``out`` (M is block diagonal 1 + 2×2)."""
-    m11, m22, m23, m33, cq0, cq1, cq2, g1, g2 = _terms(p, q, dq)
-    b0 = tau[0] - cq0
-    b1 = tau[1] - cq1 - g1
-    b2 = tau[2] - cq2 - g2
+def _accel(p, q1, q2, d0, d1, d2, t0, t1, t2):
+    """θ̈ = M⁻¹ (τ − C θ̇ − G) of one state (M is block diagonal: 1 + 2×2), as three scalars."""
+    m11, m22, m23, m33, cq0, cq1, cq2, g1, g2 = _terms(p, q1, q2, d0, d1, d2)
+    b0 = t0 - cq0
+    b1 = t1 - cq1 - g1
+    b2 = t2 - cq2 - g2
     det = m22 * m33 - m23 * m23
-    out[0] = b0 / m11
-    out[1] = (m33 * b1 - m23 * b2) / det
-    out[2] = (m22 * b2 - m23 * b1) / det
+    return b0 / m11, (m33 * b1 - m23 * b2) / det, (m22 * b2 - m23 * b1) / det
 
 
 @numba.njit(**_JIT)
-def _apply_joint_stops(q, dq, lower, upper):
-    """Clip θ into [lower, upper]; zero each velocity component that drives into a stop (SPEC §2)."""
-    for i in range(3):
-        if q[i] <= lower[i]:
-            q[i] = lower[i]
-            if dq[i] < 0.0:
-                dq[i] = 0.0
-        elif q[i] >= upper[i]:
-            q[i] = upper[i]
-            if dq[i] > 0.0:
-                dq[i] = 0.0
+def _stop(q, dq, lower, upper):
+    """Joint stop of SPEC §2 on one joint: clip θ into [lower, upper], zero the velocity driving into it."""
+    if q <= lower:
+        return lower, (dq if dq > 0.0 else 0.0)
+    if q >= upper:
+        return upper, (dq if dq < 0.0 else 0.0)
+    return q, dq
 
 
 @numba.njit(**_JIT)
 def _rk4_one(p, q, dq, tau, dt, substeps, lower, upper):
-    """Advance one state in place by ``dt`` with ``substeps`` RK4 steps, torque held constant."""
+    """Advance one state (rows ``q``, ``dq`` of length 3) in place by ``dt`` with ``substeps`` RK4 steps.
+
+    Classical RK4 on the first-order system (θ, θ̇) under constant τ: the θ-slopes of the stages are
+    the θ̇ stages, so θ⁺ = θ + h θ̇ + h²/6 (k1 + k2 + k3) and θ̇⁺ = θ̇ + h/6 (k1 + 2 k2 + 2 k3 + k4).
+    Scalars only: no allocation in the hot loop.
+    """
     h = dt / substeps
-    k1 = np.empty(3)
-    k2 = np.empty(3)
-    k3 = np.empty(3)
-    k4 = np.empty(3)
-    qt = np.empty(3)
-    dqt = np.empty(3)
+    x0, x1, x2 = q[0], q[1], q[2]
+    v0, v1, v2 = dq[0], dq[1], dq[2]
+    t0, t1, t2 = tau[0], tau[1], tau[2]
     for _ in range(substeps):
-        _accel(p, q, dq, tau, k1)
-        for i in range(3):
-            qt[i] = q[i] + 0.5 * h * dq[i]
-            dqt[i] = dq[i] + 0.5 * h * k1[i]
-        _accel(p, qt, dqt, tau, k2)
-        for i in range(3):
-            qt[i] = q[i] + 0.5 * h * (dq[i] + 0.5 * h * k1[i])
-            dqt[i] = dq[i] + 0.5 * h * k2[i]
-        _accel(p, qt, dqt, tau, k3)
-        for i in range(3):
-            qt[i] = q[i] + h * (dq[i] + 0.5 * h * k2[i])
-            dqt[i] = dq[i] + h * k3[i]
-        _accel(p, qt, dqt, tau, k4)
-        for i in range(3):
-            # RK4 on the first-order system (q, dq): the q-slopes are the dq stages.
-            q[i] = q[i] + h * dq[i] + h * h / 6.0 * (k1[i] + k2[i] + k3[i])
-            dq[i] = dq[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        _apply_joint_stops(q, dq, lower, upper)
+        a0, a1, a2 = _accel(p, x1, x2, v0, v1, v2, t0, t1, t2)
+        b0, b1, b2 = _accel(p, x1 + 0.5 * h * v1, x2 + 0.5 * h * v2,
+                            v0 + 0.5 * h * a0, v1 + 0.5 * h * a1, v2 + 0.5 * h * a2, t0, t1, t2)
+        c0, c1, c2 = _accel(p, x1 + 0.5 * h * (v1 + 0.5 * h * a1), x2 + 0.5 * h * (v2 + 0.5 * h * a2),
+                            v0 + 0.5 * h * b0, v1 + 0.5 * h * b1, v2 + 0.5 * h * b2, t0, t1, t2)
+        e0, e1, e2 = _accel(p, x1 + h * (v1 + 0.5 * h * b1), x2 + h * (v2 + 0.5 * h * b2),
+                            v0 + h * c0, v1 + h * c1, v2 + h * c2, t0, t1, t2)
+        x0, v0 = _stop(x0 + h * v0 + h * h / 6.0 * (a0 + b0 + c0), v0 + h / 6.0 * (a0 + 2.0 * b0 + 2.0 * c0 + e0), lower[0], upper[0])
+        x1, v1 = _stop(x1 + h * v1 + h * h / 6.0 * (a1 + b1 + c1), v1 + h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + e1), lower[1], upper[1])
+        x2, v2 = _stop(x2 + h * v2 + h * h / 6.0 * (a2 + b2 + c2), v2 + h / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + e2), lower[2], upper[2])
+    q[0], q[1], q[2] = x0, x1, x2
+    dq[0], dq[1], dq[2] = v0, v1, v2
 
 
 @numba.njit(**_JIT)
@@ -257,13 +246,13 @@ def _rk4_batch(p, q, dq, tau, dt, substeps, lower, upper):
 @numba.njit(**_JIT)
 def _accel_batch(p, q, dq, tau, out):
     for n in range(q.shape[0]):
-        _accel(p, q[n], dq[n], tau[n], out[n])
+        out[n, 0], out[n, 1], out[n, 2] = _accel(p, q[n, 1], q[n, 2], dq[n, 0], dq[n, 1], dq[n, 2], tau[n, 0], tau[n, 1], tau[n, 2])
 
 
 @numba.njit(**_JIT)
 def _matrices_batch(p, q, dq, mass, coriolis, grav):
     for n in range(q.shape[0]):
-        m11, m22, m23, m33, _, _, _, g1, g2 = _terms(p, q[n], dq[n])
+        m11, m22, m23, m33, _, _, _, g1, g2 = _terms(p, q[n, 1], q[n, 2], 0.0, 0.0, 0.0)
         mass[n, 0, 0] = m11
         mass[n, 1, 1] = m22
         mass[n, 1, 2] = m23
@@ -550,8 +539,3 @@ class Integrator:
     def step(self, theta: np.ndarray, dtheta: np.ndarray, tau: np.ndarray) -> None:
         """Advance the (N, 3) arrays ``theta``, ``dtheta`` in place by one period under ``tau``."""
         _rk4_batch(self._p, theta, dtheta, tau, self.dt, self.substeps, self._lower, self._upper)
-
-    def tip(self, theta: np.ndarray, dtheta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Tip position and velocity of the first state of the batch."""
-        out = _tip_state(self._p, theta[0], dtheta[0])
-        return out[:3], out[3:]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import gymnasium as gym
+import numba
 import numpy as np
 from gymnasium import spaces
 
@@ -33,6 +34,43 @@ OBSERVATION_LABELS: tuple[str, ...] = tuple(
 
 # Fixed physical scale of each observation group: rad, rad/s, m, m/s, m, m/s, m, m/s.
 PHYSICAL_OBSERVATION_SCALE = np.repeat([np.pi, 5.0, 0.265, 0.5, 0.265, 0.5, 0.05, 0.5], 3)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _observe(p, q, dq, xd, dxd, raw):
+    """Fill ``raw`` (24,) with Eq. 20's state [θ, θ̇, x, ẋ, x_d, ẋ_d, e, ė] in physical units."""
+    tip = dynamics._tip_state(p, q, dq)
+    for i in range(3):
+        raw[i] = q[i]
+        raw[3 + i] = dq[i]
+        raw[6 + i] = tip[i]
+        raw[9 + i] = tip[3 + i]
+        raw[12 + i] = xd[i]
+        raw[15 + i] = dxd[i]
+        raw[18 + i] = tip[i] - xd[i]
+        raw[21 + i] = tip[3 + i] - dxd[i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _step_kernel(p, q, dq, action, limit, disturbance_gain, t, dt, substeps, lower, upper, xd, dxd, raw, applied, disturbance):
+    """One control period: saturate, add the disturbance (Eq. 26), integrate (Eq. 1), observe.
+
+    Returns ``False`` (and does nothing) if the action is not finite.
+    """
+    for i in range(3):
+        if not np.isfinite(action[i]):
+            return False
+    tau = np.empty(3)
+    for i in range(3):
+        applied[i] = min(max(action[i], -limit), limit)
+    disturbance[0] = disturbance_gain * np.sin(t)
+    disturbance[1] = disturbance_gain * np.cos(t)
+    disturbance[2] = disturbance_gain * np.sin(t)
+    for i in range(3):
+        tau[i] = applied[i] + disturbance[i]
+    dynamics._rk4_one(p, q, dq, tau, dt, substeps, lower, upper)
+    _observe(p, q, dq, xd, dxd, raw)
+    return True
 
 
 class PhantomOmniTrackingEnv(gym.Env):
@@ -175,14 +213,16 @@ class PhantomOmniTrackingEnv(gym.Env):
         self.disturbance_scale = float(disturbance_scale)
         self.params = params or dynamics.DEFAULT_PARAMS
         self.observation_scale = _observation_scale(observation_scale)
+        self._inverse_scale = 1.0 / self.observation_scale
 
         self.action_space = spaces.Box(-self.torque_limit, self.torque_limit, shape=(3,), dtype=np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(24,), dtype=np.float32)
 
-        self._integrator = dynamics.Integrator(self.dt, self.substeps, self.params, self.joint_limits)
-        self._theta = np.zeros((1, 3))
-        self._dtheta = np.zeros((1, 3))
-        self._tau = np.zeros((1, 3))
+        self._p = self.params.as_array()
+        self._lower = np.full(3, lo)
+        self._upper = np.full(3, hi)
+        self._theta = np.zeros(3)
+        self._dtheta = np.zeros(3)
         self._step = 0
         self._t0 = 0.0
         self._ref_pos = self._ref_vel = None
@@ -190,17 +230,16 @@ class PhantomOmniTrackingEnv(gym.Env):
     # ------------------------------------------------------------------ observation helpers
     def scale_observation(self, raw: np.ndarray) -> np.ndarray:
         """Physical observation (Eq. 20 units) → the observation the agent sees."""
-        return (np.asarray(raw, dtype=np.float64) / self.observation_scale).astype(np.float32)
+        return (np.asarray(raw, dtype=np.float64) * self._inverse_scale).astype(np.float32)
 
     def unscale_observation(self, obs: np.ndarray) -> np.ndarray:
         """The observation the agent sees → physical units (float64)."""
         return np.asarray(obs, dtype=np.float64) * self.observation_scale
 
     def _raw_observation(self) -> np.ndarray:
-        x, dx = self._integrator.tip(self._theta, self._dtheta)
-        xd = self._ref_pos[self._step]
-        dxd = self._ref_vel[self._step]
-        return np.concatenate([self._theta[0], self._dtheta[0], x, dx, xd, dxd, x - xd, dx - dxd])
+        raw = np.empty(24)
+        _observe(self._p, self._theta, self._dtheta, self._ref_pos[self._step], self._ref_vel[self._step], raw)
+        return raw
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -215,8 +254,8 @@ class PhantomOmniTrackingEnv(gym.Env):
             theta = self.initial_theta.copy()
         if self.initial_noise > 0:
             theta = theta + self.np_random.normal(0.0, self.initial_noise, size=3)
-        self._theta[0] = np.clip(theta, *self.joint_limits)
-        self._dtheta[0] = 0.0
+        self._theta[:] = np.clip(theta, *self.joint_limits)
+        self._dtheta[:] = 0.0
         self._step = 0
         raw = self._raw_observation()
         return self.scale_observation(raw), self._info(raw, np.zeros(3), np.zeros(3))
@@ -224,24 +263,22 @@ class PhantomOmniTrackingEnv(gym.Env):
     def step(self, action: np.ndarray):
         if self._ref_pos is None:
             raise RuntimeError("call reset() before step()")
-        tau = np.asarray(action, dtype=np.float64)
-        if tau.shape != (3,):
-            raise ValueError(f"action must have shape (3,) (one torque per joint), got shape {tau.shape}")
-        if not np.isfinite(tau).all():
-            raise ValueError(f"action must be finite, got {tau}")
-        tau = np.clip(tau, -self.torque_limit, self.torque_limit)
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (3,):
+            raise ValueError(f"action must have shape (3,) (one torque per joint), got shape {action.shape}")
         t = self._step * self.dt
-        disturbance = np.zeros(3)
-        if self.disturbance_probability > 0 and self.np_random.random() > 1.0 - self.disturbance_probability:
-            disturbance = self.disturbance_scale * np.array([np.sin(t), np.cos(t), np.sin(t)])
-        self._tau[0] = tau + disturbance
-        self._integrator.step(self._theta, self._dtheta, self._tau)
+        fires = self.disturbance_probability > 0 and self.np_random.random() > 1.0 - self.disturbance_probability
+        raw, tau, disturbance = np.empty(24), np.empty(3), np.empty(3)
+        ok = _step_kernel(self._p, self._theta, self._dtheta, action, self.torque_limit,
+                          self.disturbance_scale if fires else 0.0, t, self.dt, self.substeps, self._lower, self._upper,
+                          self._ref_pos[self._step + 1], self._ref_vel[self._step + 1], raw, tau, disturbance)
+        if not ok:
+            raise ValueError(f"action must be finite, got {action}")
         self._step += 1
-        raw = self._raw_observation()
-        error_norm = float(np.sqrt(raw[18] ** 2 + raw[19] ** 2 + raw[20] ** 2))
+        error_norm = float(np.sqrt(raw[18:21] @ raw[18:21]))
         reward = self.reward_function(error_norm, self.reward_sensitivity, self.reward_threshold)
         if self.torque_penalty:
-            reward -= self.torque_penalty * float(np.mean((tau / self.torque_limit) ** 2))
+            reward -= self.torque_penalty * float(tau @ tau) / (3.0 * self.torque_limit**2)
         truncated = self._step >= self.max_episode_steps
         return self.scale_observation(raw), float(reward), False, truncated, self._info(raw, tau, disturbance)
 
@@ -259,7 +296,7 @@ class PhantomOmniTrackingEnv(gym.Env):
     @property
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Current (θ, θ̇), copies."""
-        return self._theta[0].copy(), self._dtheta[0].copy()
+        return self._theta.copy(), self._dtheta.copy()
 
     @property
     def elapsed_steps(self) -> int:

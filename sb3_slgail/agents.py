@@ -1,0 +1,111 @@
+"""Load trained agents (SB3 ``.zip`` files or rl-zoo run folders) and the yardstick controller by spec.
+
+An agent spec is one of:
+
+* ``computed_torque`` — :class:`phantom_omni.controllers.ComputedTorqueController` (exact model);
+* ``ALGO:PATH`` — an SB3 zip, e.g. ``sac:logs/sac/PhantomOmniTracking-v0_1/PhantomOmniTracking-v0.zip``;
+  a ``vecnormalize.pkl`` next to it (or in its ``<env>/`` sub-folder, the zoo's layout) is picked up;
+* ``ALGO:FOLDER`` — an rl-zoo run folder ``logs/<algo>/<env>_<n>/``: its ``<env>.zip`` (or
+  ``best_model.zip`` with ``--best``), ``<env>/vecnormalize.pkl`` and the ``env_kwargs`` of
+  ``<env>/config.yml``.
+
+Algorithm names follow rl-zoo (``sac``, ``td3``, ``ppo``, ``tqc``, ``ppo_lstm``, ...) plus ours.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["ALGORITHM_PATHS", "LoadedAgent", "load_agent", "algorithm_class"]
+
+ALGORITHM_PATHS: dict[str, str] = {
+    "a2c": "stable_baselines3:A2C",
+    "ddpg": "stable_baselines3:DDPG",
+    "ppo": "stable_baselines3:PPO",
+    "sac": "stable_baselines3:SAC",
+    "td3": "stable_baselines3:TD3",
+    "tqc": "sb3_contrib:TQC",
+    "ppo_lstm": "sb3_contrib:RecurrentPPO",
+    "recurrent_sac": "sb3_slgail:RecurrentSAC",
+    "slgail": "sb3_slgail:SLGAIL",
+    "sac_gail": "sb3_slgail:SACGAIL",
+}
+
+
+def algorithm_class(name: str):
+    """The class registered under ``name`` (imported on demand)."""
+    try:
+        module, attr = ALGORITHM_PATHS[name.lower()].split(":")
+    except KeyError:
+        raise ValueError(f"unknown algorithm {name!r}; choose one of {sorted(ALGORITHM_PATHS)}") from None
+    try:
+        return getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"algorithm {name!r} ({ALGORITHM_PATHS[name]}) is not available: {exc}") from exc
+
+
+@dataclass
+class LoadedAgent:
+    """A policy with what evaluating it needs: the env options and VecNormalize stats it was trained with."""
+
+    policy: Any
+    label: str
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    vec_normalize_path: Path | None = None
+    source: str = ""
+
+
+def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTracking-v0", best: bool = False) -> LoadedAgent:
+    """Load an agent from a spec (see module docstring); raises ``ValueError`` naming a bad file."""
+    if spec == "computed_torque":
+        from phantom_omni.controllers import ComputedTorqueController
+
+        return LoadedAgent(ComputedTorqueController(), label or "computed-torque", source=spec)
+    if ":" not in spec:
+        raise ValueError(f"agent spec {spec!r} must be 'computed_torque' or 'ALGO:PATH' (e.g. 'sac:model.zip')")
+    algo, raw_path = spec.split(":", 1)
+    cls = algorithm_class(algo)
+    path = Path(raw_path)
+    env_kwargs: dict[str, Any] = {}
+    if path.is_dir():
+        zip_name = "best_model.zip" if best else f"{env_id}.zip"
+        run_dir, zip_path = path, path / zip_name
+        config = run_dir / env_id / "config.yml"
+        if config.exists():
+            env_kwargs = _zoo_env_kwargs(config)
+    else:
+        run_dir, zip_path = path.parent, path
+    if not zip_path.exists():
+        raise ValueError(f"model file {zip_path} does not exist")
+    try:
+        model = cls.load(str(zip_path), device="cpu", custom_objects={"buffer_size": 1})
+    except Exception as exc:  # SB3 raises many kinds on a bad zip; name the file
+        raise ValueError(f"cannot load {algo} model from {zip_path}: {type(exc).__name__}: {exc}") from exc
+    vecnorm = next((p for p in (run_dir / env_id / "vecnormalize.pkl", run_dir / "vecnormalize.pkl") if p.exists()), None)
+    return LoadedAgent(model, label or algo, env_kwargs, vecnorm, source=str(zip_path))
+
+
+def _zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
+    """``env_kwargs`` from an rl-zoo ``config.yml``, read without executing any YAML python tag."""
+    import yaml
+
+    class _ZooLoader(yaml.SafeLoader):
+        """SafeLoader that reads the zoo's ``OrderedDict`` tag as a plain mapping (and nothing else)."""
+
+    def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict:
+        (pairs,) = loader.construct_sequence(node, deep=True)
+        return dict(pairs)
+
+    _ZooLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict)
+    try:
+        entries = yaml.load(config_path.read_text(), Loader=_ZooLoader)  # noqa: S506 - safe subclass
+    except yaml.YAMLError as exc:
+        raise ValueError(f"cannot parse zoo config {config_path}: {exc}") from exc
+    entries = dict(entries) if isinstance(entries, list) else (entries or {})
+    env_kwargs = entries.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict):
+        raise ValueError(f"env_kwargs in {config_path} must be a mapping, got {type(env_kwargs).__name__}")
+    return env_kwargs

@@ -1,0 +1,93 @@
+"""Evaluate policies on the paper's protocol and print Tables 2–4 beside the paper's numbers.
+
+    python -m sb3_slgail.evaluate --agent computed_torque --seeds 0 1 2 --output results/yardstick
+    python -m sb3_slgail.evaluate --agent SAC=sac:logs/sac/PhantomOmniTracking-v0_1 --agent computed_torque
+
+Each ``--agent`` is ``[LABEL=]SPEC`` with SPEC as in :mod:`sb3_slgail.agents` (``computed_torque``,
+``ALGO:ZIP`` or ``ALGO:ZOO_RUN_FOLDER``). Writes ``results.json`` and ``tables.md`` to ``--output``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def parse_agent(text: str) -> tuple[str | None, str]:
+    """``LABEL=SPEC`` → (LABEL, SPEC); a bare SPEC has no label."""
+    if "=" in text:
+        label, spec = text.split("=", 1)
+        if not label:
+            raise ValueError(f"empty label in agent {text!r}")
+        return label, spec
+    return None, text
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    parser = argparse.ArgumentParser(prog="python -m sb3_slgail.evaluate", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--agent", action="append", default=[], help="[LABEL=]SPEC; repeatable")
+    parser.add_argument("--controller", choices=["computed_torque"], help="shorthand for --agent computed_torque")
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--envs", nargs="+", default=["DFENV", "DENV"], choices=["DFENV", "DENV"])
+    parser.add_argument("--env-kwargs", type=json.loads, default=None,
+                        help="JSON env options the agents were trained with (e.g. '{\"observation_scale\": \"physical\"}')")
+    parser.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic policy")
+    parser.add_argument("--best", action="store_true", help="use best_model.zip of zoo run folders")
+    parser.add_argument("--output", type=Path, default=None, help="folder for results.json and tables.md")
+    args = parser.parse_args(argv)
+
+    import torch
+
+    torch.set_num_threads(1)
+    from sb3_slgail.agents import load_agent
+    from sb3_slgail.evaluation import evaluate_tracking, geometric_floor
+    from sb3_slgail.tables import all_tables
+
+    specs = [parse_agent(a) for a in args.agent] + ([(None, args.controller)] if args.controller else [])
+    if not specs:
+        parser.error("give at least one --agent (or --controller computed_torque)")
+    try:
+        agents = [load_agent(spec, label) for label, spec in specs]
+    except ValueError as exc:
+        parser.exit(2, f"error: {exc}\n")
+    labels = [a.label for a in agents]
+    if len(set(labels)) != len(labels):
+        parser.exit(2, f"error: agent labels must be unique, got {labels}; name them with LABEL=SPEC\n")
+
+    results: dict[str, Any] = {}
+    for agent in agents:
+        start = time.time()
+        env_kwargs = {**agent.env_kwargs, **(args.env_kwargs or {})}
+        results[agent.label] = evaluate_tracking(agent.policy, args.seeds, args.envs, env_kwargs,
+                                                 agent.vec_normalize_path, deterministic=not args.stochastic)
+        results[agent.label]["source"] = agent.source
+        print(f"evaluated {agent.label} in {time.time() - start:.1f} s", file=sys.stderr)
+    floor = geometric_floor()
+    tables = all_tables(results, floor)
+    print(tables)
+    if args.output is not None:
+        args.output.mkdir(parents=True, exist_ok=True)
+        payload = {
+            "agents": results,
+            "geometric_floor": floor.as_dict(),
+            "seeds": args.seeds,
+            "command": " ".join(["python -m sb3_slgail.evaluate", *(argv if argv is not None else sys.argv[1:])]),
+            "python": platform.python_version(),
+        }
+        (args.output / "results.json").write_text(json.dumps(payload, indent=1))
+        (args.output / "tables.md").write_text(tables)
+        print(f"wrote {args.output / 'results.json'} and {args.output / 'tables.md'}", file=sys.stderr)
+    return results
+
+
+if __name__ == "__main__":
+    main()

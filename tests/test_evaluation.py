@@ -1,0 +1,97 @@
+"""Tracking metrics (Eqs. 27–29), the protocol runner, the yardstick controller and the CLI."""
+
+import json
+
+import numpy as np
+import pytest
+
+from phantom_omni.controllers import ComputedTorqueController
+from sb3_slgail import evaluate as evaluate_cli
+from sb3_slgail.evaluation import PROTOCOL, evaluate_tracking, geometric_floor, make_protocol_env, rollout, tracking_metrics
+
+
+def test_metrics_match_hand_computed_values():
+    errors = np.array([[0.01, -0.02, 0.0], [-0.03, 0.02, 0.04]])
+    torques = np.array([[1.0, -2.0, 0.5], [-3.0, 0.0, 0.5]])
+    m = tracking_metrics(errors, torques)
+    np.testing.assert_allclose(m.aae, [0.02, 0.02, 0.02])
+    np.testing.assert_allclose(m.rmse, [np.sqrt(0.0005), 0.02, np.sqrt(0.0008)])
+    np.testing.assert_allclose(m.aat, [2.0, 1.0, 0.5])
+
+
+def test_metrics_reject_bad_shapes():
+    with pytest.raises(ValueError, match="shape"):
+        tracking_metrics(np.zeros((5, 2)), np.zeros((5, 2)))
+    with pytest.raises(ValueError, match="empty"):
+        tracking_metrics(np.zeros((0, 3)), np.zeros((0, 3)))
+
+
+def test_geometric_floor_matches_spec():
+    floor = geometric_floor()
+    np.testing.assert_allclose(floor.aae * 1e3, [1.7, 1.5, 0.7], atol=0.05)
+    np.testing.assert_allclose(floor.rmse * 1e3, [4.1, 3.4, 1.7], atol=0.05)
+
+
+def test_protocol_is_forced_over_training_options():
+    env = make_protocol_env("PhantomOmniTracking-v0", {"max_episode_steps": 500, "random_reference_phase": True,
+                                                        "observation_scale": "physical"})
+    base = env.unwrapped
+    assert base.max_episode_steps == PROTOCOL["max_episode_steps"] and not base.random_reference_phase
+    assert base.observation_scale[0] == pytest.approx(np.pi)  # a training option that is kept
+
+
+@pytest.fixture(scope="module")
+def controller_results():
+    return evaluate_tracking(ComputedTorqueController(), seeds=[0, 1], environments=["DFENV", "DENV"])
+
+
+def test_controller_within_twice_the_geometric_floor_in_dfenv(controller_results):
+    aae = np.array(controller_results["DFENV"]["aae"]["mean"])
+    assert np.all(aae <= 2 * geometric_floor().aae), aae
+
+
+def test_dfenv_is_deterministic_and_denv_depends_on_seed(controller_results):
+    dfenv = np.array(controller_results["DFENV"]["aae"]["per_seed"])
+    denv = np.array(controller_results["DENV"]["aae"]["per_seed"])
+    np.testing.assert_array_equal(dfenv[0], dfenv[1])
+    assert not np.array_equal(denv[0], denv[1])
+    assert np.all(denv.mean(0) > dfenv.mean(0))
+
+
+def test_controller_reads_scaled_observations():
+    import gymnasium as gym
+
+    env = gym.make("PhantomOmniTracking-v0", observation_scale="physical")
+    scaled = rollout(ComputedTorqueController.for_env(env), env_kwargs={"observation_scale": "physical"})
+    plain = rollout(ComputedTorqueController())
+    np.testing.assert_allclose(scaled.errors, plain.errors, atol=1e-5)
+
+
+def test_rollout_threads_recurrent_state_and_episode_start():
+    calls = []
+
+    class Probe:
+        def predict(self, obs, state=None, episode_start=None, deterministic=False):
+            calls.append((None if state is None else int(state[0]), episode_start.copy()))
+            return np.zeros((len(obs), 3), dtype=np.float32), np.array([len(calls)])
+
+    rollout(Probe(), seeds=[0, 1])
+    assert calls[0][0] is None and calls[0][1].all()
+    assert calls[1][0] == 1 and not calls[1][1].any()
+    assert len(calls) == 3000
+
+
+def test_cli_writes_results_and_tables(tmp_path, capsys):
+    evaluate_cli.main(["--controller", "computed_torque", "--seeds", "0", "--envs", "DFENV", "--output", str(tmp_path)])
+    payload = json.loads((tmp_path / "results.json").read_text())
+    aae = payload["agents"]["computed-torque"]["DFENV"]["aae"]["mean"]
+    assert len(aae) == 3 and all(np.isfinite(aae))
+    tables = (tmp_path / "tables.md").read_text()
+    assert "paper SL-GAIL" in tables and "ours: computed-torque" in tables and "0.0058" in tables
+    assert "Table 2" in capsys.readouterr().out
+
+
+def test_cli_names_a_missing_model(tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        evaluate_cli.main(["--agent", f"sac:{tmp_path / 'nope.zip'}"])
+    assert exc.value.code == 2
