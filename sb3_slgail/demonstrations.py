@@ -1,0 +1,254 @@
+"""Expert demonstrations: collect with ``imitation.data.rollout``, save/load in imitation's format, safely.
+
+Demonstrations are imitation ``Trajectory`` sequences (``obs`` of length T + 1, ``acts`` of length T,
+env-scale actions, the observations the env emitted). They are saved with
+``imitation.data.serialize.save`` (a HuggingFace ``datasets`` folder) **without infos**, plus a small
+``sb3_slgail_meta.json`` describing the env they came from.
+
+Loading never decodes pickled or jsonpickled content: :func:`load_demonstrations` reads only the
+numeric ``obs``/``acts``/``rews``/``terminal`` columns with ``datasets.load_from_disk`` and ignores
+``infos`` (imitation's own ``serialize.load`` decodes infos with jsonpickle, which can execute code,
+and ``np.load(allow_pickle=True)`` on files). A set whose spaces do not match the env, a missing or
+corrupt folder, or non-finite values fail with a :class:`DemonstrationError` naming the problem.
+
+CLI::
+
+    python -m sb3_slgail.demonstrations --agent computed_torque --episodes 5 --output demos/ct
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import gymnasium as gym
+import numpy as np
+
+__all__ = ["DemonstrationError", "collect_demonstrations", "save_demonstrations", "load_demonstrations",
+           "validate_demonstrations", "flatten_transitions", "META_FILE"]
+
+META_FILE = "sb3_slgail_meta.json"
+
+
+class DemonstrationError(ValueError):
+    """A demonstration set that cannot be used: missing, corrupt, or not matching the env."""
+
+
+def collect_demonstrations(
+    policy: Any,
+    env_id: str = "PhantomOmniTracking-v0",
+    n_episodes: int = 5,
+    seed: int = 0,
+    env_kwargs: Mapping[str, Any] | None = None,
+    vec_normalize: Any = None,
+    deterministic: bool = True,
+) -> list:
+    """Roll out ``policy`` (SB3 model, recurrent or not, or anything with SB3's ``predict``).
+
+    :param policy: the expert
+    :param env_id: gym id of the env to demonstrate in
+    :param n_episodes: number of complete episodes
+    :param seed: seed of the env (and of imitation's rollout RNG)
+    :param env_kwargs: env options (e.g. those the expert was trained with)
+    :param vec_normalize: VecNormalize stats (object or path) the expert was trained with; the
+        demonstrations keep the env's own (unnormalised) observations
+    :param deterministic: use the expert's deterministic action
+    :return: a list of ``imitation.data.types.TrajectoryWithRew`` without infos
+    """
+    from imitation.data import rollout
+    from imitation.data.wrappers import RolloutInfoWrapper
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from sb3_slgail.evaluation import _frozen_vecnormalize
+
+    if n_episodes < 1:
+        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
+    venv = DummyVecEnv([lambda: RolloutInfoWrapper(gym.make(env_id, **(env_kwargs or {})))])
+    venv.seed(seed)
+    normalizer = _frozen_vecnormalize(vec_normalize, DummyVecEnv([lambda: gym.make(env_id, **(env_kwargs or {}))])) \
+        if vec_normalize is not None else None
+
+    def act(obs: np.ndarray, state: Any, episode_start: np.ndarray):
+        seen = normalizer.normalize_obs(obs) if normalizer is not None else obs
+        return policy.predict(seen, state=state, episode_start=episode_start, deterministic=deterministic)
+
+    trajectories = rollout.rollout(
+        act, venv, rollout.make_sample_until(min_timesteps=None, min_episodes=n_episodes),
+        rng=np.random.default_rng(seed), unwrap=True, exclude_infos=True, verbose=False,
+    )
+    venv.close()
+    return [t.__class__(obs=t.obs, acts=t.acts, infos=None, terminal=t.terminal, rews=t.rews) for t in trajectories[:n_episodes]]
+
+
+def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gym.Env | None = None,
+                        env_id: str | None = None, env_kwargs: Mapping[str, Any] | None = None) -> Path:
+    """Save with ``imitation.data.serialize.save`` (infos dropped) atomically, plus a metadata file.
+
+    The folder is written next to ``path`` and renamed into place, so an interrupted save never
+    leaves a half-written set under ``path``; an existing set at ``path`` is replaced only then.
+    """
+    import datasets
+    from imitation.data import serialize
+    from imitation.data.types import Trajectory, TrajectoryWithRew
+
+    datasets.disable_progress_bars()
+    trajectories = list(trajectories)
+    validate_demonstrations(trajectories, env)
+    stripped = [
+        TrajectoryWithRew(obs=t.obs, acts=t.acts, infos=None, terminal=t.terminal, rews=t.rews)
+        if isinstance(t, TrajectoryWithRew) else Trajectory(obs=t.obs, acts=t.acts, infos=None, terminal=t.terminal)
+        for t in trajectories
+    ]
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        serialize.save(tmp / "data", stripped)
+        meta = {
+            "format": "imitation-1.0 huggingface dataset, no infos",
+            "n_trajectories": len(stripped),
+            "n_transitions": int(sum(len(t.acts) for t in stripped)),
+            "observation_shape": list(np.asarray(stripped[0].obs).shape[1:]),
+            "action_shape": list(np.asarray(stripped[0].acts).shape[1:]),
+            "env_id": env_id or (env.spec.id if env is not None and env.spec is not None else None),
+            "env_kwargs": dict(env_kwargs or {}),
+        }
+        (tmp / "data" / META_FILE).write_text(json.dumps(meta, indent=1, default=str))
+        if target.exists():
+            backup = target.with_name(f".{target.name}.old")
+            shutil.rmtree(backup, ignore_errors=True)
+            target.rename(backup)
+            (tmp / "data").rename(target)
+            shutil.rmtree(backup, ignore_errors=True)
+        else:
+            (tmp / "data").rename(target)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return target
+
+
+def load_demonstrations(source: str | os.PathLike | Sequence, env: gym.Env | Any | None = None) -> list:
+    """Load demonstrations from a folder (safely, see module docstring) or pass a sequence through.
+
+    :param source: a folder written by :func:`save_demonstrations` / ``imitation.data.serialize.save``,
+        or a sequence of ``Trajectory``
+    :param env: if given (gym env or VecEnv), the set is checked against its spaces
+    :raises DemonstrationError: missing/corrupt folder, wrong shapes or spaces, non-finite values
+    """
+    if isinstance(source, (str, os.PathLike)):
+        trajectories = _read_folder(Path(source))
+    else:
+        trajectories = list(source)
+    validate_demonstrations(trajectories, env, name=str(source) if isinstance(source, (str, os.PathLike)) else "demonstrations")
+    return trajectories
+
+
+def _read_folder(path: Path) -> list:
+    import datasets
+    from imitation.data.types import Trajectory, TrajectoryWithRew
+
+    if not path.exists():
+        raise DemonstrationError(f"demonstration folder {path} does not exist")
+    if not path.is_dir():
+        raise DemonstrationError(f"{path} is not a demonstration folder (expected a folder written by "
+                                 "imitation.data.serialize.save); pickled or .npz files are not loaded, for safety")
+    try:
+        dataset = datasets.load_from_disk(str(path))
+    except Exception as exc:  # datasets raises FileNotFoundError, ArrowInvalid, JSONDecodeError, ...
+        raise DemonstrationError(f"cannot read demonstration folder {path}: {type(exc).__name__}: {exc}") from exc
+    if not isinstance(dataset, datasets.Dataset):
+        raise DemonstrationError(f"{path} holds a {type(dataset).__name__}, expected a single datasets.Dataset")
+    missing = {"obs", "acts", "terminal"} - set(dataset.column_names)
+    if missing:
+        raise DemonstrationError(f"demonstration folder {path} lacks the columns {sorted(missing)}")
+    columns = ["obs", "acts", "terminal"] + (["rews"] if "rews" in dataset.column_names else [])
+    try:
+        numeric = dataset.select_columns(columns).with_format("numpy")  # infos are never read, let alone decoded
+        trajectories = []
+        for row in numeric:
+            obs = np.asarray(row["obs"], dtype=np.float32)
+            acts = np.asarray(row["acts"], dtype=np.float32)
+            kwargs = dict(obs=obs, acts=acts, infos=None, terminal=bool(row["terminal"]))
+            trajectories.append(TrajectoryWithRew(rews=np.asarray(row["rews"], dtype=np.float32), **kwargs)
+                                if "rews" in row else Trajectory(**kwargs))
+    except DemonstrationError:
+        raise
+    except Exception as exc:
+        raise DemonstrationError(f"demonstration folder {path} is corrupt: {type(exc).__name__}: {exc}") from exc
+    if not trajectories:
+        raise DemonstrationError(f"demonstration folder {path} holds no trajectories")
+    return trajectories
+
+
+def validate_demonstrations(trajectories: Sequence, env: Any | None = None, name: str = "demonstrations") -> None:
+    """Check shapes, finiteness and (with ``env``) the observation/action spaces; raise clearly."""
+    if len(trajectories) == 0:
+        raise DemonstrationError(f"{name}: no trajectories")
+    obs_space = getattr(env, "observation_space", None)
+    act_space = getattr(env, "action_space", None)
+    for i, t in enumerate(trajectories):
+        obs, acts = np.asarray(t.obs), np.asarray(t.acts)
+        if obs.ndim < 2 or acts.ndim < 2 or len(obs) != len(acts) + 1:
+            raise DemonstrationError(
+                f"{name}: trajectory {i} must have len(obs) == len(acts) + 1, got obs {obs.shape}, acts {acts.shape}")
+        if not (np.isfinite(obs).all() and np.isfinite(acts).all()):
+            raise DemonstrationError(f"{name}: trajectory {i} contains NaN or inf")
+        if obs_space is not None and obs.shape[1:] != obs_space.shape:
+            raise DemonstrationError(f"{name}: observations have shape {obs.shape[1:]} but the env's observation space "
+                                     f"is {obs_space} — a demonstration set for another env?")
+        if act_space is not None:
+            if acts.shape[1:] != act_space.shape:
+                raise DemonstrationError(f"{name}: actions have shape {acts.shape[1:]} but the env's action space is {act_space}")
+            if isinstance(act_space, gym.spaces.Box):
+                tol = 1e-5 * (1 + np.abs(act_space.high))
+                if np.any(acts < act_space.low - tol) or np.any(acts > act_space.high + tol):
+                    raise DemonstrationError(
+                        f"{name}: trajectory {i} has actions outside the env's action space {act_space} "
+                        f"(range [{acts.min():.3g}, {acts.max():.3g}]) — demonstrations must hold env-scale actions")
+
+
+def flatten_transitions(trajectories: Sequence) -> dict[str, np.ndarray]:
+    """Stack all transitions: ``obs``, ``acts``, ``next_obs``, ``dones`` (terminal only at true ends)."""
+    obs = np.concatenate([np.asarray(t.obs[:-1]) for t in trajectories]).astype(np.float32)
+    next_obs = np.concatenate([np.asarray(t.obs[1:]) for t in trajectories]).astype(np.float32)
+    acts = np.concatenate([np.asarray(t.acts) for t in trajectories]).astype(np.float32)
+    dones = np.concatenate([np.eye(1, len(t.acts), len(t.acts) - 1)[0] * float(t.terminal) for t in trajectories])
+    return {"obs": obs, "acts": acts, "next_obs": next_obs, "dones": dones.astype(np.float32)}
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m sb3_slgail.demonstrations", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--agent", required=True, help="computed_torque, ALGO:ZIP or ALGO:ZOO_RUN_FOLDER")
+    parser.add_argument("--env", default="PhantomOmniTracking-v0")
+    parser.add_argument("--episodes", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--env-kwargs", type=json.loads, default=None, help="JSON env options (override the agent's)")
+    parser.add_argument("--output", type=Path, required=True)
+    args = parser.parse_args(argv)
+    from sb3_slgail.agents import load_agent
+
+    try:
+        agent = load_agent(args.agent, env_id=args.env)
+    except ValueError as exc:
+        parser.exit(2, f"error: {exc}\n")
+    env_kwargs = {**agent.env_kwargs, **(args.env_kwargs or {})}
+    policy = agent.policy
+    if args.agent == "computed_torque":
+        from phantom_omni.controllers import ComputedTorqueController
+
+        policy = ComputedTorqueController.for_env(gym.make(args.env, **env_kwargs))
+    trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path)
+    out = save_demonstrations(trajectories, args.output, gym.make(args.env, **env_kwargs), args.env, env_kwargs)
+    returns = [float(np.sum(t.rews)) for t in trajectories]
+    print(f"saved {len(trajectories)} episodes ({sum(len(t.acts) for t in trajectories)} transitions) to {out}; "
+          f"return mean {np.mean(returns):.2f} ± {np.std(returns):.2f}")
+
+
+if __name__ == "__main__":
+    main()

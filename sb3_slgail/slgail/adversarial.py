@@ -1,0 +1,174 @@
+"""The adversarial reward of GAIL, off-policy: a discriminator on an imitation ``RewardNet``.
+
+Discriminator (paper §3.3, Algorithm 2; imitation's GAIL convention): a reward net ``f(s, a, s', d)``
+gives the logit of "this transition is the expert's", ``D = σ(f)``. It is trained to minimise the
+binary cross-entropy (expert label 1, generator label 0)::
+
+    L_D = −E_expert[log D] − E_gen[log(1 − D)]  (+ λ E_x̂[(‖∇_x̂ f(x̂)‖ − 1)²] with x̂ between expert and gen)
+
+The generator's surrogate reward (the paper's Eq. 24, whose sign the PDF lost) is one of::
+
+    "logit":   log D − log(1 − D) = f          (default; AIRL's form, unbiased in sign)
+    "gail":    −log(1 − D)        = softplus(f)   (imitation's GAIL reward, always > 0)
+    "log_d":   log D              = −softplus(−f) (always < 0)
+
+Off-policy (Discriminator-Actor-Critic, Kostrikov et al. 2019): generator batches for the
+discriminator come from the replay buffer, and rewards are **recomputed with the current
+discriminator each time a batch is sampled** (:class:`RewardRelabellingMixin`), so no reward in the
+buffer is ever stale and the env's own reward is never used for learning.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
+import torch as th
+import torch.nn.functional as F
+
+__all__ = ["REWARD_FORMS", "AdversarialReward", "RewardRelabellingMixin", "ExpertBatch"]
+
+REWARD_FORMS: dict[str, Callable[[th.Tensor], th.Tensor]] = {
+    "logit": lambda logits: logits,
+    "gail": F.softplus,
+    "log_d": lambda logits: -F.softplus(-logits),
+}
+
+
+class ExpertBatch(NamedTuple):
+    """Transitions as the discriminator sees them: normalised observations, actions in [−1, 1]."""
+
+    observations: th.Tensor
+    actions: th.Tensor
+    next_observations: th.Tensor
+    dones: th.Tensor
+
+
+class AdversarialReward:
+    """Discriminator, its optimiser and the surrogate reward, shared by SLGAIL and SACGAIL.
+
+    :param reward_net: any ``imitation.rewards.reward_nets.RewardNet`` (its output is the logit f)
+    :param expert: flat expert transitions (``obs``, ``acts``, ``next_obs``, ``dones``), actions
+        already on the generator's scale (``policy.scale_action``), observations as the env emits them
+    :param learning_rate: discriminator learning rate (Table A2: 1e-3)
+    :param batch_size: expert and generator transitions per discriminator update (each)
+    :param reward_form: ``"logit"``, ``"gail"`` or ``"log_d"`` (see module docstring)
+    :param gradient_penalty: λ of the gradient penalty (0 disables it)
+    :param normalize_obs: function applied to expert observations at every batch (the training
+        VecNormalize's ``normalize_obs``, so expert and generator are normalised alike), or ``None``
+    :param device: torch device
+    :param seed: seed of the expert-batch sampler
+    """
+
+    def __init__(
+        self,
+        reward_net: th.nn.Module,
+        expert: dict[str, np.ndarray] | None,
+        learning_rate: float = 1e-3,
+        batch_size: int = 256,
+        reward_form: str = "logit",
+        gradient_penalty: float = 0.0,
+        normalize_obs: Callable[[np.ndarray], np.ndarray] | None = None,
+        device: th.device | str = "cpu",
+        seed: int | None = None,
+    ):
+        if reward_form not in REWARD_FORMS:
+            raise ValueError(f"unknown reward_form {reward_form!r}; choose one of {sorted(REWARD_FORMS)}")
+        if batch_size < 1:
+            raise ValueError(f"disc_batch_size must be >= 1, got {batch_size}")
+        if gradient_penalty < 0:
+            raise ValueError(f"gradient_penalty must be >= 0, got {gradient_penalty}")
+        self.reward_net = reward_net.to(device)
+        self.optimizer = th.optim.Adam(self.reward_net.parameters(), lr=learning_rate)
+        self.batch_size = int(batch_size)
+        self.reward_form = reward_form
+        self.gradient_penalty = float(gradient_penalty)
+        self.normalize_obs = normalize_obs
+        self.device = th.device(device)
+        self.rng = np.random.default_rng(seed)
+        self.expert = expert
+
+    # ---------------------------------------------------------------- forward passes
+    def logits(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
+        """f(s, a, s', d) for a flat batch (B, ...) → (B,)."""
+        return self.reward_net(obs, acts, next_obs, dones.reshape(-1).float())
+
+    @th.no_grad()
+    def rewards(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
+        """Surrogate rewards for any leading batch shape (..., obs_dim) → (...)."""
+        lead = acts.shape[:-1]
+        flat = self.logits(obs.reshape(-1, obs.shape[-1]), acts.reshape(-1, acts.shape[-1]),
+                           next_obs.reshape(-1, next_obs.shape[-1]), dones.reshape(-1))
+        return REWARD_FORMS[self.reward_form](flat).reshape(lead)
+
+    # ---------------------------------------------------------------- training
+    def sample_expert(self, n: int) -> ExpertBatch:
+        """``n`` expert transitions, uniformly, normalised like the generator's."""
+        if self.expert is None:
+            raise RuntimeError("no demonstrations: pass demonstrations=... to train the discriminator")
+        idx = self.rng.integers(0, len(self.expert["acts"]), size=n)
+        obs, next_obs = self.expert["obs"][idx], self.expert["next_obs"][idx]
+        if self.normalize_obs is not None:
+            obs, next_obs = self.normalize_obs(obs), self.normalize_obs(next_obs)
+        as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
+        return ExpertBatch(as_t(obs), as_t(self.expert["acts"][idx]), as_t(next_obs), as_t(self.expert["dones"][idx]))
+
+    def update(self, generator: ExpertBatch) -> dict[str, float]:
+        """One discriminator step on an expert batch vs the given generator batch; returns stats."""
+        expert = self.sample_expert(len(generator.actions))
+        expert_logits = self.logits(*expert)
+        gen_logits = self.logits(*generator)
+        loss = 0.5 * (
+            F.binary_cross_entropy_with_logits(expert_logits, th.ones_like(expert_logits))
+            + F.binary_cross_entropy_with_logits(gen_logits, th.zeros_like(gen_logits))
+        )
+        stats: dict[str, float] = {}
+        if self.gradient_penalty > 0:
+            penalty = self._gradient_penalty(expert, generator)
+            loss = loss + self.gradient_penalty * penalty
+            stats["disc/grad_penalty"] = float(penalty.detach())
+        self.optimizer.zero_grad()
+        loss.backward()
+        self.optimizer.step()
+        with th.no_grad():
+            stats.update({
+                "disc/loss": float(loss.detach()),
+                "disc/acc_expert": float((expert_logits > 0).float().mean()),
+                "disc/acc_gen": float((gen_logits < 0).float().mean()),
+                "disc/logit_expert": float(expert_logits.mean()),
+                "disc/logit_gen": float(gen_logits.mean()),
+                "disc/reward_mean": float(REWARD_FORMS[self.reward_form](gen_logits).mean()),
+            })
+        return stats
+
+    def _gradient_penalty(self, expert: ExpertBatch, generator: ExpertBatch) -> th.Tensor:
+        """(‖∇f‖ − 1)² at random interpolates of the expert and generator (s, a, s') (WGAN-GP / DAC)."""
+        mix = th.rand(len(expert.actions), 1, device=self.device)
+        parts = [(mix * e + (1 - mix) * g).requires_grad_(True)
+                 for e, g in zip(expert[:3], generator[:3])]
+        logits = self.logits(*parts, generator.dones)
+        grads = th.autograd.grad(logits.sum(), parts, create_graph=True, allow_unused=True)
+        norm = th.cat([g for g in grads if g is not None], dim=1).norm(dim=1)
+        return ((norm - 1.0) ** 2).mean()
+
+
+class RewardRelabellingMixin:
+    """Replay-buffer mixin: ``sample()`` returns rewards recomputed by ``relabel`` at sample time.
+
+    ``relabel`` (set by the algorithm, never pickled with the buffer) maps a sampled batch to the same
+    batch with new rewards; ``sample_raw`` samples without relabelling (for the discriminator).
+    """
+
+    relabel: Callable[[Any], Any] | None = None
+
+    def sample(self, *args: Any, **kwargs: Any):
+        batch = super().sample(*args, **kwargs)  # type: ignore[misc]
+        return batch if self.relabel is None else self.relabel(batch)
+
+    def sample_raw(self, *args: Any, **kwargs: Any):
+        return super().sample(*args, **kwargs)  # type: ignore[misc]
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state.pop("relabel", None)
+        return state

@@ -1,0 +1,155 @@
+"""What turns an SB3 off-policy algorithm into off-policy GAIL: one implementation for SLGAIL and SACGAIL."""
+
+from __future__ import annotations
+
+import os
+from collections import defaultdict
+from typing import Any, Sequence
+
+import numpy as np
+import torch as th
+from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
+
+from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
+from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch, RewardRelabellingMixin
+
+__all__ = ["AdversarialImitationMixin", "DEFAULT_REWARD_NET_KWARGS"]
+
+DEFAULT_REWARD_NET_KWARGS: dict[str, Any] = {"hid_sizes": (256,)}
+"""The paper's discriminator: one fully connected hidden layer, then the output (§3.3)."""
+
+
+class AdversarialImitationMixin:
+    """Mixin placed before an SB3 off-policy algorithm class (``class SACGAIL(AdversarialImitationMixin, SAC)``).
+
+    It adds the discriminator (:class:`~sb3_slgail.slgail.adversarial.AdversarialReward`), trains it
+    every ``disc_train_freq`` generator gradient steps on ``n_disc_updates`` batches of
+    ``disc_batch_size`` expert vs replay transitions, and relabels every sampled batch's rewards with
+    it (the buffer must mix in :class:`RewardRelabellingMixin`). The discriminator and its optimiser
+    are saved with the model; a demonstration *path* is saved too and re-read on ``load``, a sequence
+    of trajectories is not (pass ``demonstrations=`` to ``load`` to resume training).
+    """
+
+    def _init_adversarial(
+        self,
+        demonstrations: str | os.PathLike | Sequence | None,
+        reward_net_class: type[RewardNet],
+        reward_net_kwargs: dict[str, Any] | None,
+        disc_learning_rate: float,
+        disc_batch_size: int,
+        n_disc_updates: int,
+        disc_train_freq: int,
+        gradient_penalty: float,
+        reward_form: str,
+    ) -> None:
+        if n_disc_updates < 0:
+            raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
+        if disc_train_freq < 1:
+            raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
+        if isinstance(reward_net_class, RewardNet) or not (isinstance(reward_net_class, type) and issubclass(reward_net_class, RewardNet)):
+            raise ValueError(f"reward_net_class must be a subclass of imitation's RewardNet, got {reward_net_class!r}")
+        self.demonstrations = str(demonstrations) if isinstance(demonstrations, os.PathLike) else demonstrations
+        self.reward_net_class = reward_net_class
+        self.reward_net_kwargs = dict(DEFAULT_REWARD_NET_KWARGS if reward_net_kwargs is None else reward_net_kwargs)
+        self.disc_learning_rate = float(disc_learning_rate)
+        self.disc_batch_size = int(disc_batch_size)
+        self.n_disc_updates = int(n_disc_updates)
+        self.disc_train_freq = int(disc_train_freq)
+        self.gradient_penalty = float(gradient_penalty)
+        self.reward_form = reward_form
+        self._gen_steps_since_disc = 0
+
+    @staticmethod
+    def _check_buffer_class(replay_buffer_class: type | None, default: type) -> type:
+        cls = default if replay_buffer_class is None else replay_buffer_class
+        if not issubclass(cls, RewardRelabellingMixin):
+            raise ValueError(f"replay_buffer_class must mix in RewardRelabellingMixin (rewards are relabelled at "
+                             f"sample time), got {cls.__name__}; use {default.__name__}")
+        return cls
+
+    # ---------------------------------------------------------------- set-up
+    def _setup_model(self) -> None:
+        super()._setup_model()  # type: ignore[misc]
+        net = self.reward_net_class(self.observation_space, self.action_space, **self.reward_net_kwargs)
+        self.adversarial = AdversarialReward(
+            net, expert=None, learning_rate=self.disc_learning_rate, batch_size=self.disc_batch_size,
+            reward_form=self.reward_form, gradient_penalty=self.gradient_penalty,
+            normalize_obs=self._normalize_expert_obs, device=self.device, seed=self.seed,
+        )
+        self.replay_buffer.relabel = self._relabel
+
+    def _load_expert(self) -> None:
+        """Read and validate the demonstrations against the env's spaces (clear errors, before training)."""
+        if self.demonstrations is None:
+            raise DemonstrationError(f"{type(self).__name__} needs demonstrations=... (a folder or a sequence of Trajectory)")
+        trajectories = load_demonstrations(self.demonstrations, self._spaces_holder())
+        flat = flatten_transitions(trajectories)
+        low, high = self.action_space.low, self.action_space.high
+        flat["acts"] = self.policy.scale_action(np.clip(flat["acts"], low, high)).astype(np.float32)
+        self.adversarial.expert = flat
+
+    def _spaces_holder(self) -> Any:
+        class _Spaces:
+            observation_space = self.observation_space
+            action_space = self.action_space
+
+        return _Spaces()
+
+    def _normalize_expert_obs(self, obs: np.ndarray) -> np.ndarray:
+        vec_normalize = getattr(self, "_vec_normalize_env", None)
+        return obs if vec_normalize is None else vec_normalize.normalize_obs(obs)
+
+    def _setup_learn(self, *args: Any, **kwargs: Any):
+        if self.adversarial.expert is None:
+            self._load_expert()
+        return super()._setup_learn(*args, **kwargs)  # type: ignore[misc]
+
+    # ---------------------------------------------------------------- relabelling and training
+    def _relabel(self, batch: Any) -> Any:
+        """The sampled batch with rewards from the current discriminator (the env reward is discarded)."""
+        rewards = self.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
+        return batch._replace(rewards=rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype))
+
+    def _generator_batch(self, n: int) -> ExpertBatch:
+        """``n`` generator transitions from the replay buffer, flat, as the discriminator sees them."""
+        batch = self.replay_buffer.sample_raw(n, env=self._vec_normalize_env)
+        return ExpertBatch(batch.observations, batch.actions, batch.next_observations, batch.dones.reshape(-1))
+
+    def _train_discriminator(self, gradient_steps: int) -> None:
+        self._gen_steps_since_disc += gradient_steps
+        stats: dict[str, list[float]] = defaultdict(list)
+        while self._gen_steps_since_disc >= self.disc_train_freq:
+            self._gen_steps_since_disc -= self.disc_train_freq
+            for _ in range(self.n_disc_updates):
+                for key, value in self.adversarial.update(self._generator_batch(self.disc_batch_size)).items():
+                    stats[key].append(value)
+        for key, values in stats.items():
+            self.logger.record(key, float(np.mean(values)))
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        self._train_discriminator(gradient_steps)
+        super().train(gradient_steps, batch_size)  # type: ignore[misc]
+
+    # ---------------------------------------------------------------- persistence
+    def _excluded_save_params(self) -> list[str]:
+        excluded = super()._excluded_save_params() + ["adversarial"]  # type: ignore[misc]
+        if not isinstance(self.demonstrations, str):
+            excluded.append("demonstrations")  # trajectories in memory are not copied into the zip
+        return excluded
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, variables = super()._get_torch_save_params()  # type: ignore[misc]
+        return state_dicts + ["adversarial.reward_net", "adversarial.optimizer"], variables
+
+    def set_demonstrations(self, demonstrations: str | os.PathLike | Sequence) -> None:
+        """Replace the demonstrations (e.g. after ``load`` of a model trained from in-memory trajectories)."""
+        self.demonstrations = str(demonstrations) if isinstance(demonstrations, os.PathLike) else demonstrations
+        self._load_expert()
+
+    def discriminator_logits(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """Logits f(s, a) for env-scale actions and raw observations (normalised like training)."""
+        obs = self._normalize_expert_obs(np.asarray(obs, dtype=np.float32))
+        acts = self.policy.scale_action(np.clip(np.asarray(actions, dtype=np.float32), self.action_space.low, self.action_space.high))
+        as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
+        with th.no_grad():
+            return self.adversarial.logits(as_t(obs), as_t(acts), as_t(obs), th.zeros(len(obs), device=self.device)).cpu().numpy()

@@ -1,0 +1,156 @@
+"""The adversarial reward: forms, discriminator training, sample-time relabelling, persistence, bad input."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from imitation.rewards.reward_nets import BasicRewardNet, BasicShapedRewardNet
+
+from pendulum_expert import PendulumExpert
+from sb3_slgail.demonstrations import DemonstrationError, collect_demonstrations, flatten_transitions
+from sb3_slgail.slgail import REWARD_FORMS, SACGAIL, AdversarialReward
+from sb3_slgail.slgail.adversarial import ExpertBatch
+
+
+class RandomPolicy:
+    def __init__(self):
+        self.rng = np.random.default_rng(0)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return self.rng.uniform(-2, 2, (len(obs), 1)).astype(np.float32), state
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return collect_demonstrations(PendulumExpert(), "Pendulum-v1", n_episodes=4, seed=0)
+
+
+def test_reward_forms():
+    logits = th.tensor([-2.0, 0.0, 3.0])
+    d = th.sigmoid(logits)
+    th.testing.assert_close(REWARD_FORMS["logit"](logits), th.log(d) - th.log(1 - d))
+    th.testing.assert_close(REWARD_FORMS["gail"](logits), -th.log(1 - d))
+    th.testing.assert_close(REWARD_FORMS["log_d"](logits), th.log(d))
+
+
+def _as_batch(flat, idx):
+    t = lambda a: th.as_tensor(a[idx])  # noqa: E731
+    return ExpertBatch(t(flat["obs"]), t(flat["acts"]), t(flat["next_obs"]), t(flat["dones"]))
+
+
+@pytest.mark.parametrize("gradient_penalty", [0.0, 1.0])
+def test_discriminator_separates_expert_from_random(demos, gradient_penalty):
+    env = gym.make("Pendulum-v1")
+    expert = flatten_transitions(demos)
+    expert["acts"] = expert["acts"] / 2.0  # generator scale [-1, 1]
+    random_flat = flatten_transitions(collect_demonstrations(RandomPolicy(), "Pendulum-v1", n_episodes=4, seed=1))
+    random_flat["acts"] = random_flat["acts"] / 2.0
+    rng = np.random.default_rng(0)
+    adv = AdversarialReward(BasicRewardNet(env.observation_space, env.action_space, hid_sizes=(64,)), expert,
+                            gradient_penalty=gradient_penalty, seed=0)
+    th.manual_seed(0)
+    n = len(expert["acts"])
+    for _ in range(400):
+        stats = adv.update(_as_batch(random_flat, rng.integers(0, n, 256)))
+    assert "disc/grad_penalty" in stats if gradient_penalty else "disc/grad_penalty" not in stats
+    held = rng.integers(0, n, 2000)
+    with th.no_grad():
+        acc_expert = (adv.logits(*_as_batch(expert, held)) > 0).float().mean()
+        acc_random = (adv.logits(*_as_batch(random_flat, held)) < 0).float().mean()
+    assert 0.5 * (acc_expert + acc_random) > 0.9, (acc_expert, acc_random)
+
+
+@pytest.fixture
+def trained_gail(demos):
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=100, buffer_size=2000,
+                    policy_kwargs=dict(net_arch=[32, 32]), seed=0)
+    model.learn(300)
+    return model
+
+
+def test_rewards_are_relabelled_with_the_current_discriminator(trained_gail):
+    model = trained_gail
+    np.random.seed(123)
+    before = model.replay_buffer.sample(64).rewards.clone()
+    np.random.seed(123)
+    raw = model.replay_buffer.sample_raw(64)
+    assert not th.allclose(before, raw.rewards)  # not the env's reward
+    for _ in range(20):
+        model.adversarial.update(model._generator_batch(256))
+    np.random.seed(123)
+    after = model.replay_buffer.sample(64)
+    assert not th.allclose(before, after.rewards)  # a stale reward would not have moved
+    expected = model.adversarial.rewards(raw.observations, raw.actions, raw.next_observations, raw.dones)
+    th.testing.assert_close(after.rewards.reshape(-1), expected)
+
+
+def test_expert_actions_are_put_on_the_generator_scale(demos):
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, buffer_size=100)
+    np.testing.assert_allclose(model.adversarial.expert["acts"], flatten_transitions(demos)["acts"] / 2.0, atol=1e-6)
+
+
+def test_discriminator_trained_on_schedule_and_logged(demos):
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=50, buffer_size=500,
+                    disc_train_freq=4, n_disc_updates=2, train_freq=1, gradient_steps=1,
+                    policy_kwargs=dict(net_arch=[16]), seed=0)
+    calls = []
+    original = model.adversarial.update
+    model.adversarial.update = lambda batch: calls.append(1) or original(batch)
+    model.learn(150)
+    assert len(calls) == 2 * ((150 - 50) // 4)
+    assert {"disc/loss", "disc/acc_expert", "disc/acc_gen", "disc/reward_mean"} <= set(model.logger.name_to_value)
+
+
+def test_save_load_round_trip_and_resume(tmp_path, trained_gail, demos):
+    model = trained_gail
+    path = tmp_path / "gail.zip"
+    model.save(path)
+    loaded = SACGAIL.load(path, env=gym.make("Pendulum-v1"), demonstrations=demos)
+    for a, b in zip(model.adversarial.reward_net.state_dict().values(), loaded.adversarial.reward_net.state_dict().values()):
+        th.testing.assert_close(a, b)
+    assert loaded.adversarial.optimizer.state_dict()["state"]  # optimiser moments restored
+    obs = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, -1.0]], dtype=np.float32)
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
+    np.testing.assert_allclose(model.discriminator_logits(obs, [[0.5], [-1.0]]), loaded.discriminator_logits(obs, [[0.5], [-1.0]]))
+    loaded.learn(120, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 420
+
+
+def test_demonstration_path_is_saved_and_reread(tmp_path, demos):
+    from sb3_slgail.demonstrations import save_demonstrations
+
+    folder = save_demonstrations(demos, tmp_path / "demos")
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=folder, buffer_size=100)
+    model.save(tmp_path / "m.zip")
+    loaded = SACGAIL.load(tmp_path / "m.zip", env=gym.make("Pendulum-v1"))
+    assert loaded.demonstrations == str(folder)
+    loaded.learn(10)
+    assert loaded.adversarial.expert is not None
+
+
+def test_shaped_reward_net_works(demos):
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, reward_net_class=BasicShapedRewardNet,
+                    reward_net_kwargs={}, learning_starts=50, buffer_size=500, policy_kwargs=dict(net_arch=[16]))
+    model.learn(80)
+    assert np.isfinite(model.logger.name_to_value["disc/loss"])
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, message",
+    [
+        ({"demonstrations": None}, DemonstrationError, "needs demonstrations"),
+        ({"reward_form": "nope"}, ValueError, "reward_form"),
+        ({"disc_train_freq": 0}, ValueError, "disc_train_freq"),
+        ({"reward_net_class": th.nn.Linear}, ValueError, "RewardNet"),
+    ],
+)
+def test_bad_arguments(demos, kwargs, error, message):
+    with pytest.raises(error, match=message):
+        model = SACGAIL("MlpPolicy", "Pendulum-v1", **{"demonstrations": demos, "buffer_size": 100, **kwargs})
+        model.learn(10)
+
+
+def test_demonstrations_for_another_env_fail_before_training():
+    demos = collect_demonstrations(PendulumExpert(), "Pendulum-v1", n_episodes=1)
+    with pytest.raises(DemonstrationError, match="another env"):
+        SACGAIL("MlpPolicy", "PhantomOmniTracking-v0", demonstrations=demos, buffer_size=100)

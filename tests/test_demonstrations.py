@@ -1,0 +1,126 @@
+"""Demonstrations: collect, save/load round trip, clear errors, and no code execution on load."""
+
+import json
+
+import datasets
+import gymnasium as gym
+import numpy as np
+import pytest
+from imitation.data.types import Trajectory
+
+from pendulum_expert import PendulumExpert
+from phantom_omni.controllers import ComputedTorqueController
+from sb3_slgail.demonstrations import (
+    META_FILE,
+    DemonstrationError,
+    collect_demonstrations,
+    flatten_transitions,
+    load_demonstrations,
+    save_demonstrations,
+)
+
+
+@pytest.fixture(scope="module")
+def pendulum_demos():
+    return collect_demonstrations(PendulumExpert(), "Pendulum-v1", n_episodes=3, seed=0)
+
+
+def test_collect_save_load_round_trip(tmp_path, pendulum_demos):
+    assert len(pendulum_demos) == 3 and all(len(t.acts) == 200 for t in pendulum_demos)
+    assert all(t.infos is None for t in pendulum_demos)
+    path = save_demonstrations(pendulum_demos, tmp_path / "demos", env_id="Pendulum-v1")
+    meta = json.loads((path / META_FILE).read_text())
+    assert meta["n_transitions"] == 600 and meta["observation_shape"] == [3]
+    loaded = load_demonstrations(path, gym.make("Pendulum-v1"))
+    for a, b in zip(pendulum_demos, loaded):
+        np.testing.assert_allclose(a.obs, b.obs)
+        np.testing.assert_allclose(a.acts, b.acts)
+        np.testing.assert_allclose(a.rews, b.rews)
+
+
+def test_recurrent_state_is_threaded_during_collection():
+    """A stateful policy (the controller keeps its target history in ``state``) sees its own state back."""
+    env = gym.make("PhantomOmniTracking-v0", max_episode_steps=50)
+    seen = []
+
+    class Spy(ComputedTorqueController):
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            seen.append(state is not None)
+            return super().predict(obs, state, episode_start, deterministic)
+
+    demos = collect_demonstrations(Spy.for_env(env), "PhantomOmniTracking-v0", 1, env_kwargs={"max_episode_steps": 50})
+    assert len(demos[0].acts) == 50 and seen[0] is False and all(seen[1:50])
+
+
+def test_save_replaces_an_existing_set_atomically(tmp_path, pendulum_demos):
+    path = save_demonstrations(pendulum_demos[:1], tmp_path / "d")
+    save_demonstrations(pendulum_demos, path)
+    assert len(load_demonstrations(path)) == 3
+    assert [p.name for p in tmp_path.iterdir()] == ["d"]  # no temporary folders left behind
+
+
+def test_flatten_transitions(pendulum_demos):
+    flat = flatten_transitions(pendulum_demos[:2])
+    assert flat["obs"].shape == (400, 3) and flat["next_obs"].shape == (400, 3)
+    np.testing.assert_array_equal(flat["next_obs"][0], pendulum_demos[0].obs[1])
+    np.testing.assert_array_equal(flat["obs"][200], pendulum_demos[1].obs[0])
+
+
+def test_mismatched_env_is_rejected(tmp_path, pendulum_demos):
+    path = save_demonstrations(pendulum_demos, tmp_path / "demos")
+    with pytest.raises(DemonstrationError, match="another env"):
+        load_demonstrations(path, gym.make("PhantomOmniTracking-v0"))
+
+
+def test_out_of_range_actions_are_rejected(pendulum_demos):
+    t = pendulum_demos[0]
+    scaled = Trajectory(obs=t.obs, acts=t.acts * 10, infos=None, terminal=True)
+    with pytest.raises(DemonstrationError, match="env-scale actions"):
+        load_demonstrations([scaled], gym.make("Pendulum-v1"))
+
+
+@pytest.mark.parametrize("case", ["missing", "file", "empty_dir", "garbage", "nan", "short_obs"])
+def test_bad_inputs_give_clear_errors(tmp_path, pendulum_demos, case):
+    env = gym.make("Pendulum-v1")
+    if case == "missing":
+        source, message = tmp_path / "nope", "does not exist"
+    elif case == "file":
+        source = tmp_path / "demos.pkl"
+        source.write_bytes(b"\x80\x04K\x01.")
+        source, message = source, "not a demonstration folder"
+    elif case == "empty_dir":
+        (tmp_path / "empty").mkdir()
+        source, message = tmp_path / "empty", "cannot read"
+    elif case == "garbage":
+        path = save_demonstrations(pendulum_demos, tmp_path / "demos")
+        arrow = next(path.glob("*.arrow"))
+        arrow.write_bytes(arrow.read_bytes()[:100])
+        source, message = path, "demos"
+    elif case == "nan":
+        t = pendulum_demos[0]
+        source, message = [Trajectory(obs=np.full_like(t.obs, np.nan), acts=t.acts, infos=None, terminal=True)], "NaN"
+    else:
+        t = pendulum_demos[0]
+        short = type("Short", (), {"obs": t.obs[:-2], "acts": t.acts})()  # Trajectory itself refuses this shape
+        source, message = [short], "len\\(obs\\)"
+    with pytest.raises(DemonstrationError, match=message):
+        load_demonstrations(source, env)
+
+
+def test_malicious_jsonpickle_infos_are_never_decoded(tmp_path, pendulum_demos):
+    marker = tmp_path / "pwned"
+    payload = json.dumps({"py/reduce": [{"py/function": "pathlib.Path.touch"}, {"py/tuple": [{"py/reduce": [
+        {"py/type": "pathlib.PosixPath"}, {"py/tuple": [str(marker)]}]}]}]})
+    t = pendulum_demos[0]
+    dataset = datasets.Dataset.from_dict({
+        "obs": [t.obs.tolist()], "acts": [t.acts.tolist()], "infos": [[payload] * len(t.acts)],
+        "terminal": [True], "rews": [t.rews.tolist()],
+    })
+    dataset.save_to_disk(str(tmp_path / "evil"))
+    loaded = load_demonstrations(tmp_path / "evil", gym.make("Pendulum-v1"))
+    assert loaded[0].infos is None and not marker.exists()
+    # The payload is live: imitation's own loader executes it as soon as infos are read.
+    from imitation.data import serialize
+
+    _ = serialize.load(str(tmp_path / "evil"))[0].infos[0]
+    assert marker.exists()
