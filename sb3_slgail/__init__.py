@@ -1,3 +1,7 @@
 """sb3-slgail: recurrent SAC and off-policy GAIL for trajectory tracking, in the Stable-Baselines3 API."""
 
+from sb3_slgail.recurrent_sac import RecurrentSAC
+
 __version__ = "0.1.0"
+
+__all__ = ["RecurrentSAC", "__version__"]

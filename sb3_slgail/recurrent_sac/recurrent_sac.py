@@ -1,0 +1,439 @@
+"""RecurrentSAC: Soft Actor-Critic with an LSTM actor, trained on windows of episodes (SPEC §4, paper Algorithm 1)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Dict, List, NamedTuple, Optional, Tuple, Type, TypeVar, Union
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import get_schedule_fn, polyak_update, update_learning_rate
+from stable_baselines3.sac import SAC
+
+from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, SequenceReplayBufferSamples
+from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
+from sb3_slgail.recurrent_sac.policies import LstmActor, LstmCritic, MlpLstmPolicy, SequenceCritic
+
+SelfRecurrentSAC = TypeVar("SelfRecurrentSAC", bound="RecurrentSAC")
+
+HIDDEN_STATE_INITS = ("stored", "zeros")
+BUFFER_OWN_KWARGS = ("sequence_length", "burn_in", "store_hidden_states")
+
+
+class WindowStates(NamedTuple):
+    """LSTM states at the first loss step of each window: the actor's and, for a recurrent critic, both critics'."""
+
+    actor: LSTMStates
+    critic: Optional[LSTMStates]
+    critic_target: Optional[LSTMStates]
+
+
+class _RecurrentStepWriter:
+    """Gives ``SequenceReplayBuffer.add`` this step's episode starts and recurrent states, behind SB3's
+    ``_store_transition``, which only knows ``add(obs, next_obs, action, reward, done, infos)``."""
+
+    def __init__(self, buffer: SequenceReplayBuffer, episode_start: np.ndarray, hidden_state: np.ndarray):
+        self.buffer = buffer
+        self.episode_start = episode_start
+        self.hidden_state = hidden_state
+
+    def add(self, *transition: Any) -> None:
+        self.buffer.add(*transition, episode_start=self.episode_start, hidden_state=self.hidden_state)
+
+
+def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
+    """Mean of ``values`` over the steps where ``mask`` is 1 (the valid, non-padding steps)."""
+    return (values * mask).sum() / mask.sum().clamp(min=1.0)
+
+
+class RecurrentSAC(SAC):
+    """
+    Soft Actor-Critic (Haarnoja et al. 2018, arXiv:1812.05905) with an LSTM actor: SAC-LSTM, the paper's
+    Algorithm 1 (SPEC §4). SB3's SAC, trained on windows of ``sequence_length`` contiguous steps of one
+    episode (``SequenceReplayBuffer``) with every loss averaged over the valid steps only:
+
+    - critic: ``½ Σ_k mean_t (Q_k(s_t, a_t) − y_t)²``, ``y_t = r_t + γ (1 − d_t)(min_k Q'_k(s_{t+1}, a') − α log π(a'|h_{t+1}))``,
+      ``a' ~ π(·|h_{t+1})``, with target critics updated by Polyak averaging (``tau``);
+    - actor: ``mean_t (α log π(a_t|h_t) − min_k Q_k(s_t, a_t))``, ``a_t ~ π(·|h_t)``;
+    - temperature (``ent_coef='auto'``): ``−log α · mean_t (log π(a_t|h_t) + H̄)``.
+
+    ``h_t`` is the actor's LSTM state after ``o_1 … o_t`` of the window, seeded with the state stored at
+    collection time or zeros (``hidden_state_init``), optionally warmed by a ``burn_in`` prefix. One LSTM pass
+    over ``o_1 … o_T, o'_T`` gives both ``h_t`` and ``h_{t+1}``. With ``enable_critic_lstm`` in
+    ``policy_kwargs``, ``Q_k`` reads ``h^Q_t`` of its own LSTM instead of ``s_t``.
+
+    During rollouts each env's LSTM state is carried from step to step (also during ``learning_starts``,
+    when actions are random) and reset at episode starts. ``predict(obs, state, episode_start,
+    deterministic)`` works as in sb3-contrib's RecurrentPPO.
+
+    Subclasses that change what a batch holds (e.g. rewards relabelled at sample time) override
+    :meth:`_sample_replay`, through which every replay sample passes.
+
+    :param policy: The policy model to use (``"MlpLstmPolicy"`` or a subclass of ``MlpLstmPolicy``)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: Learning rate of the actor's optimizer (a float or a schedule of the progress
+        remaining, from 1 to 0)
+    :param qf_learning_rate: Learning rate (or schedule) of the critic's optimizer; ``None``: ``learning_rate``
+    :param ent_coef_learning_rate: Learning rate (or schedule) of the entropy coefficient's optimizer;
+        ``None``: ``learning_rate``
+    :param buffer_size: Size of the replay buffer (see ``SequenceReplayBuffer`` for its memory)
+    :param learning_starts: How many steps of the model to collect transitions for before learning starts
+    :param batch_size: Transitions per gradient step, padding included: ``batch_size // sequence_length``
+        windows; a multiple of ``sequence_length``
+    :param sequence_length: Steps per sampled window
+    :param burn_in: Max number of steps before each window that only warm the LSTM states (0: none)
+    :param hidden_state_init: What seeds a window's LSTM states: ``"stored"`` (the states at collection
+        time, kept in the buffer) or ``"zeros"``
+    :param tau: The soft update coefficient ("Polyak update", between 0 and 1)
+    :param gamma: The discount factor
+    :param train_freq: Update the model every ``train_freq`` steps, or a tuple like ``(2, "episode")``
+    :param gradient_steps: How many gradient steps to do after each rollout (-1: as many as env steps)
+    :param action_noise: Action noise added to the squashed actions (None by default)
+    :param replay_buffer_class: A subclass of ``SequenceReplayBuffer`` (``None``: ``SequenceReplayBuffer``)
+    :param replay_buffer_kwargs: Further keyword arguments of the replay buffer (not those set here)
+    :param ent_coef: Entropy coefficient α; ``'auto'`` (or ``'auto_0.1'`` for 0.1 as initial value) learns it
+    :param target_update_interval: Update the target networks every ``target_update_interval`` gradient steps
+    :param target_entropy: Target entropy H̄ when learning α (``'auto'``: −dim(action))
+    :param stats_window_size: Window size for the rollout logging (episodes)
+    :param tensorboard_log: The log location for tensorboard (if None, no logging)
+    :param policy_kwargs: Additional arguments of the policy (``lstm_hidden_size``, ``n_lstm_layers``,
+        ``net_arch``, ``enable_critic_lstm``, ...)
+    :param verbose: Verbosity level: 0 none, 1 info, 2 debug
+    :param seed: Seed for the pseudo random generators
+    :param device: Device (cpu, cuda, ...) on which the code should be run
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[Dict[str, Type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy}
+    policy: MlpLstmPolicy
+    actor: LstmActor
+    critic: Union[SequenceCritic, LstmCritic]
+    critic_target: Union[SequenceCritic, LstmCritic]
+    replay_buffer: SequenceReplayBuffer
+
+    def __init__(
+        self,
+        policy: Union[str, Type[MlpLstmPolicy]],
+        env: Union[GymEnv, str],
+        learning_rate: Union[float, Schedule] = 3e-4,
+        qf_learning_rate: Optional[Union[float, Schedule]] = None,
+        ent_coef_learning_rate: Optional[Union[float, Schedule]] = None,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 100,
+        batch_size: int = 256,
+        sequence_length: int = 16,
+        burn_in: int = 0,
+        hidden_state_init: str = "stored",
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: Union[int, Tuple[int, str]] = 1,
+        gradient_steps: int = 1,
+        action_noise: Optional[ActionNoise] = None,
+        replay_buffer_class: Optional[Type[SequenceReplayBuffer]] = None,
+        replay_buffer_kwargs: Optional[Dict[str, Any]] = None,
+        ent_coef: Union[str, float] = "auto",
+        target_update_interval: int = 1,
+        target_entropy: Union[str, float] = "auto",
+        stats_window_size: int = 100,
+        tensorboard_log: Optional[str] = None,
+        policy_kwargs: Optional[Dict[str, Any]] = None,
+        verbose: int = 0,
+        seed: Optional[int] = None,
+        device: Union[th.device, str] = "auto",
+        _init_setup_model: bool = True,
+    ):
+        replay_buffer_kwargs = dict(replay_buffer_kwargs or {})
+        self._check_sequence_arguments(
+            batch_size, sequence_length, burn_in, hidden_state_init, replay_buffer_class, replay_buffer_kwargs
+        )
+        replay_buffer_kwargs.update(
+            sequence_length=sequence_length, burn_in=burn_in, store_hidden_states=hidden_state_init == "stored"
+        )
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            action_noise=action_noise,
+            replay_buffer_class=replay_buffer_class or SequenceReplayBuffer,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            ent_coef=ent_coef,
+            target_update_interval=target_update_interval,
+            target_entropy=target_entropy,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            policy_kwargs=policy_kwargs,
+            verbose=verbose,
+            seed=seed,
+            device=device,
+            _init_setup_model=False,
+        )
+        if not (isinstance(self.policy_class, type) and issubclass(self.policy_class, MlpLstmPolicy)):
+            raise ValueError(f"RecurrentSAC needs an MlpLstmPolicy (or a subclass), got {self.policy_class}")
+        self.qf_learning_rate = qf_learning_rate
+        self.ent_coef_learning_rate = ent_coef_learning_rate
+        self.sequence_length = sequence_length
+        self.burn_in = burn_in
+        self.hidden_state_init = hidden_state_init
+        self._last_lstm_states: Optional[RecurrentStates] = None
+        self._next_lstm_states: Optional[RecurrentStates] = None
+        if _init_setup_model:
+            self._setup_model()
+
+    @staticmethod
+    def _check_sequence_arguments(
+        batch_size: int,
+        sequence_length: int,
+        burn_in: int,
+        hidden_state_init: str,
+        replay_buffer_class: Optional[Type[SequenceReplayBuffer]],
+        replay_buffer_kwargs: Dict[str, Any],
+    ) -> None:
+        if sequence_length < 1 or burn_in < 0:
+            raise ValueError(f"need sequence_length >= 1 and burn_in >= 0, got {sequence_length} and {burn_in}")
+        if batch_size < sequence_length or batch_size % sequence_length != 0:
+            raise ValueError(f"batch_size ({batch_size}) must be a positive multiple of sequence_length ({sequence_length})")
+        if hidden_state_init not in HIDDEN_STATE_INITS:
+            raise ValueError(f"hidden_state_init must be one of {HIDDEN_STATE_INITS}, got {hidden_state_init!r}")
+        if replay_buffer_class is not None and not issubclass(replay_buffer_class, SequenceReplayBuffer):
+            raise ValueError(f"replay_buffer_class must be a subclass of SequenceReplayBuffer, got {replay_buffer_class}")
+        clashes = sorted(set(BUFFER_OWN_KWARGS) & set(replay_buffer_kwargs))
+        if clashes:
+            raise ValueError(f"pass {clashes} to RecurrentSAC itself, not in replay_buffer_kwargs")
+
+    def _setup_lr_schedule(self) -> None:
+        super()._setup_lr_schedule()
+        self.qf_lr_schedule = get_schedule_fn(self.learning_rate if self.qf_learning_rate is None else self.qf_learning_rate)
+        self.ent_coef_lr_schedule = get_schedule_fn(
+            self.learning_rate if self.ent_coef_learning_rate is None else self.ent_coef_learning_rate
+        )
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        update_learning_rate(self.critic.optimizer, self.qf_lr_schedule(1))
+        if self.ent_coef_optimizer is not None:
+            update_learning_rate(self.ent_coef_optimizer, self.ent_coef_lr_schedule(1))
+
+    # ----------------------------------------------------------------------------------------- learning rates
+
+    def _optimizers(self) -> List[th.optim.Optimizer]:
+        return [self.actor.optimizer, self.critic.optimizer] + (
+            [self.ent_coef_optimizer] if self.ent_coef_optimizer is not None else []
+        )
+
+    def _update_learning_rate(self, optimizers: Union[List[th.optim.Optimizer], th.optim.Optimizer]) -> None:
+        """Set each optimizer's learning rate from its own schedule (actor, critic, α) and log it; SB3's
+        version would give all of them ``learning_rate``."""
+        own_schedules = {
+            id(self.actor.optimizer): ("train/learning_rate", self.lr_schedule),
+            id(self.critic.optimizer): ("train/qf_learning_rate", self.qf_lr_schedule),
+        }
+        if self.ent_coef_optimizer is not None:
+            own_schedules[id(self.ent_coef_optimizer)] = ("train/ent_coef_learning_rate", self.ent_coef_lr_schedule)
+        for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
+            key, schedule = own_schedules.get(id(optimizer), ("train/learning_rate", self.lr_schedule))
+            learning_rate = schedule(self._current_progress_remaining)
+            self.logger.record(key, learning_rate)
+            update_learning_rate(optimizer, learning_rate)
+
+    # ----------------------------------------------------------------------------------------- rollouts
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ):
+        env_will_reset = reset_num_timesteps or self._last_obs is None
+        result = super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        if env_will_reset or self._last_lstm_states is None:
+            self._last_lstm_states = self.policy.initial_state(self.n_envs)
+        return result
+
+    def _sample_action(
+        self,
+        learning_starts: int,
+        action_noise: Optional[ActionNoise] = None,
+        n_envs: int = 1,
+    ) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        As SB3's, except that the policy's LSTM always reads the observation, so its state follows the
+        episode also while actions are uniformly random (before ``learning_starts``).
+
+        :return: the action to take in the env, and the action scaled to [-1, 1] to store in the buffer
+        """
+        assert self._last_obs is not None and self._last_lstm_states is not None, "call learn() to collect rollouts"
+        policy_action, self._next_lstm_states = self.policy.rollout_step(self._last_obs, self._last_lstm_states)  # type: ignore[arg-type]
+        if self.num_timesteps < learning_starts:
+            scaled_action = self.policy.scale_action(np.array([self.action_space.sample() for _ in range(n_envs)]))
+        else:
+            scaled_action = policy_action
+        if action_noise is not None:
+            scaled_action = np.clip(scaled_action + action_noise(), -1, 1)
+        return self.policy.unscale_action(scaled_action), scaled_action
+
+    def _store_transition(
+        self,
+        replay_buffer: SequenceReplayBuffer,  # type: ignore[override]
+        buffer_action: np.ndarray,
+        new_obs: Union[np.ndarray, Dict[str, np.ndarray]],
+        reward: np.ndarray,
+        dones: np.ndarray,
+        infos: List[Dict[str, Any]],
+    ) -> None:
+        """Store the step with its episode starts and the states each env's LSTMs entered it with, then
+        advance the states (reset where the episode ended)."""
+        assert self._last_lstm_states is not None and self._next_lstm_states is not None
+        writer = _RecurrentStepWriter(
+            replay_buffer, np.asarray(self._last_episode_starts), self._last_lstm_states.pack().cpu().numpy()
+        )
+        super()._store_transition(writer, buffer_action, new_obs, reward, dones, infos)  # type: ignore[arg-type]
+        self._last_lstm_states = self._next_lstm_states.reset(th.as_tensor(dones, device=self.device))
+        self._last_episode_starts = dones
+
+    # ----------------------------------------------------------------------------------------- training
+
+    def _sample_replay(self, batch_size: int) -> SequenceReplayBufferSamples:
+        """Every replay sample ``train`` uses comes from here: override to change or relabel batches."""
+        return self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self._optimizers())
+        records: Dict[str, List[float]] = {"actor_loss": [], "critic_loss": [], "ent_coef": [], "ent_coef_loss": []}
+
+        for gradient_step in range(gradient_steps):
+            for key, value in self._gradient_step(self._sample_replay(batch_size)).items():
+                records[key].append(value)
+            if gradient_step % self.target_update_interval == 0:
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+
+        self._n_updates += gradient_steps
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        for key, values in records.items():
+            if values:
+                self.logger.record(f"train/{key}", np.mean(values))
+
+    def _gradient_step(self, batch: SequenceReplayBufferSamples) -> Dict[str, float]:
+        """One SAC update on a batch of windows: temperature, critic, actor (in SB3's order)."""
+        states = self._window_states(batch)
+        # o_1 … o_T, o'_T: within a window o'_t = o_{t+1}, so one LSTM pass gives π(·|h_t) and π(·|h_{t+1}).
+        history = th.cat([batch.observations[:, :1], batch.next_observations], dim=1)
+        actions_pi, log_prob, _ = self.actor.action_log_prob(history, states.actor)
+        records: Dict[str, float] = {}
+
+        ent_coef = self._update_ent_coef(log_prob[:, :-1].detach(), batch.mask, records)
+        target_q_values = self._target_q_values(
+            batch, history, actions_pi[:, 1:].detach(), log_prob[:, 1:].detach(), ent_coef, states.critic_target
+        )
+        records["critic_loss"] = self._update_critic(batch, target_q_values, states.critic)
+        records["actor_loss"] = self._update_actor(
+            batch, actions_pi[:, :-1], log_prob[:, :-1], ent_coef, states.critic
+        )
+        return records
+
+    def _window_states(self, batch: SequenceReplayBufferSamples) -> WindowStates:
+        """Seed each window's LSTMs (stored states or zeros) and warm them on the burn-in prefix."""
+        n_windows = batch.observations.shape[0]
+        seeds = self.policy.initial_state(n_windows) if batch.hidden_states is None else RecurrentStates.unpack(batch.hidden_states)
+        burn_in_obs, burn_in_lengths = batch.burn_in_observations, batch.burn_in_lengths
+        actor = self.actor.warm_up(burn_in_obs, burn_in_lengths, seeds.actor)
+        if not isinstance(self.critic, LstmCritic):
+            return WindowStates(actor, None, None)
+        if seeds.critic is None:
+            raise ValueError("the replay buffer stores actor states only, but the policy has a recurrent critic")
+        assert isinstance(self.critic_target, LstmCritic)
+        return WindowStates(
+            actor,
+            self.critic.warm_up(burn_in_obs, burn_in_lengths, seeds.critic),
+            self.critic_target.warm_up(burn_in_obs, burn_in_lengths, seeds.critic),
+        )
+
+    def _update_ent_coef(self, log_prob: th.Tensor, mask: th.Tensor, records: Dict[str, float]) -> th.Tensor:
+        """One step on the temperature loss ``−log α · mean_t (log π + H̄)``; returns α (detached)."""
+        if self.ent_coef_optimizer is None or self.log_ent_coef is None:
+            records["ent_coef"] = self.ent_coef_tensor.item()
+            return self.ent_coef_tensor
+        ent_coef = th.exp(self.log_ent_coef.detach())
+        ent_coef_loss = -(self.log_ent_coef * masked_mean(log_prob + self.target_entropy, mask)).sum()
+        self.ent_coef_optimizer.zero_grad()
+        ent_coef_loss.backward()
+        self.ent_coef_optimizer.step()
+        records["ent_coef"] = ent_coef.item()
+        records["ent_coef_loss"] = ent_coef_loss.item()
+        return ent_coef
+
+    def _target_q_values(
+        self,
+        batch: SequenceReplayBufferSamples,
+        history: th.Tensor,
+        next_actions: th.Tensor,
+        next_log_prob: th.Tensor,
+        ent_coef: th.Tensor,
+        critic_target_states: Optional[LSTMStates],
+    ) -> th.Tensor:
+        """Soft twin-Q target ``y_t`` of every step, ``(n, T)``."""
+        with th.no_grad():
+            next_q_values = self.critic_target.next_step_q_values(history, next_actions, critic_target_states)
+            soft_next_values = next_q_values.min(dim=-1).values - ent_coef * next_log_prob
+            return batch.rewards + (1.0 - batch.dones) * self.gamma * soft_next_values
+
+    def _update_critic(
+        self, batch: SequenceReplayBufferSamples, target_q_values: th.Tensor, critic_states: Optional[LSTMStates]
+    ) -> float:
+        """One step on ``½ Σ_k mean_t (Q_k(s_t, a_t) − y_t)²``."""
+        current_q_values = self.critic(batch.observations, batch.actions, critic_states)
+        squared_errors = ((current_q_values - target_q_values.unsqueeze(-1)) ** 2).sum(dim=-1)
+        critic_loss = 0.5 * masked_mean(squared_errors, batch.mask)
+        self.critic.optimizer.zero_grad()
+        critic_loss.backward()
+        self.critic.optimizer.step()
+        return critic_loss.item()
+
+    def _update_actor(
+        self,
+        batch: SequenceReplayBufferSamples,
+        actions_pi: th.Tensor,
+        log_prob: th.Tensor,
+        ent_coef: th.Tensor,
+        critic_states: Optional[LSTMStates],
+    ) -> float:
+        """One step on ``mean_t (α log π(a_t|h_t) − min_k Q_k(s_t, a_t))`` with the just-updated critic."""
+        min_q_pi = self.critic(batch.observations, actions_pi, critic_states).min(dim=-1).values
+        actor_loss = masked_mean(ent_coef * log_prob - min_q_pi, batch.mask)
+        self.actor.optimizer.zero_grad()
+        actor_loss.backward()
+        self.actor.optimizer.step()
+        return actor_loss.item()
+
+    def learn(
+        self: SelfRecurrentSAC,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "RecurrentSAC",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfRecurrentSAC:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+    def _excluded_save_params(self) -> List[str]:
+        return super()._excluded_save_params() + ["_next_lstm_states"]
