@@ -32,6 +32,8 @@ RESULTS = Path(__file__).resolve().parent / "results" / "recipe"
 # reference. Evaluation always uses the paper's protocol.
 SHORT_EPISODES = {"max_episode_steps": 500, "random_reference_phase": True, "start_near_reference": True, "initial_noise": 0.05}
 
+FINE_SCALE = [3.1416] * 3 + [5.0] * 3 + [0.265] * 3 + [0.5] * 3 + [0.265] * 3 + [0.5] * 3 + [0.01] * 3 + [0.1] * 3
+
 SAC_TABLE_A2 = {
     "learning_rate": 3e-4,
     "buffer_size": 1_000_000,
@@ -57,6 +59,12 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "raw_negdist_short": _config({"reward": "negative_distance", **SHORT_EPISODES}, gamma=0.98),
     "vecnorm_negdist_short": _config({"reward": "negative_distance", **SHORT_EPISODES}, normalize=True, gamma=0.98),
     "physical_negdist_short": _config({"reward": "negative_distance", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98),
+    # Physical scaling with the error in centimetres (e / 1 cm, ė / 0.1 m/s) instead of e / 5 cm.
+    "physicalfine_negdist_short": _config({"reward": "negative_distance", "observation_scale": FINE_SCALE, **SHORT_EPISODES}, gamma=0.98),
+    # Reward readings and episode design around VecNormalize.
+    "vecnorm_exp_short": _config({"reward": "exp", **SHORT_EPISODES}, normalize=True, gamma=0.98),
+    "vecnorm_reciprocal_short": _config({"reward": "reciprocal", **SHORT_EPISODES}, normalize=True, gamma=0.98),
+    "vecnorm_negdist_full": _config({"reward": "negative_distance"}, normalize=True, gamma=0.98),
     # Reward readings (physical scaling, short episodes).
     "physical_exp_short": _config({"reward": "exp", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98),
     "physical_reciprocal_short": _config({"reward": "reciprocal", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98),

@@ -146,6 +146,8 @@ def test_bad_actions_raise(action, message):
         ({"observation_scale": [1.0] * 23}, "observation_scale"),
         ({"initial_theta": (0.0, 0.0, 4.0)}, "joint_limits"),
         ({"reward_threshold": 0.0}, "reward_threshold"),
+        ({"max_joint_velocity": 0.0}, "max_joint_velocity"),
+        ({"initial_noise": float("nan")}, "initial_noise"),
     ],
 )
 def test_bad_constructor_arguments_raise(kwargs, message):

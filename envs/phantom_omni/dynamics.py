@@ -140,8 +140,12 @@ def _accel(p, q1, q2, d0, d1, d2, t0, t1, t2):
 
 
 @numba.njit(**_JIT)
-def _stop(q, dq, lower, upper):
-    """Joint stop of SPEC §2 on one joint: clip θ into [lower, upper], zero the velocity driving into it."""
+def _stop(q, dq, lower, upper, vmax):
+    """Joint stop of SPEC §2 on one joint: clip θ into [lower, upper], zero the velocity driving into it.
+
+    The velocity is also clipped to ±vmax (a motor speed limit; ``inf`` disables it).
+    """
+    dq = min(max(dq, -vmax), vmax)
     if q <= lower:
         return lower, (dq if dq > 0.0 else 0.0)
     if q >= upper:
@@ -150,7 +154,7 @@ def _stop(q, dq, lower, upper):
 
 
 @numba.njit(**_JIT)
-def _rk4_one(p, q, dq, tau, dt, substeps, lower, upper):
+def _rk4_one(p, q, dq, tau, dt, substeps, lower, upper, vmax):
     """Advance one state (rows ``q``, ``dq`` of length 3) in place by ``dt`` with ``substeps`` RK4 steps.
 
     Classical RK4 on the first-order system (θ, θ̇) under constant τ: the θ-slopes of the stages are
@@ -169,9 +173,9 @@ def _rk4_one(p, q, dq, tau, dt, substeps, lower, upper):
                             v0 + 0.5 * h * b0, v1 + 0.5 * h * b1, v2 + 0.5 * h * b2, t0, t1, t2)
         e0, e1, e2 = _accel(p, x1 + h * (v1 + 0.5 * h * b1), x2 + h * (v2 + 0.5 * h * b2),
                             v0 + h * c0, v1 + h * c1, v2 + h * c2, t0, t1, t2)
-        x0, v0 = _stop(x0 + h * v0 + h * h / 6.0 * (a0 + b0 + c0), v0 + h / 6.0 * (a0 + 2.0 * b0 + 2.0 * c0 + e0), lower[0], upper[0])
-        x1, v1 = _stop(x1 + h * v1 + h * h / 6.0 * (a1 + b1 + c1), v1 + h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + e1), lower[1], upper[1])
-        x2, v2 = _stop(x2 + h * v2 + h * h / 6.0 * (a2 + b2 + c2), v2 + h / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + e2), lower[2], upper[2])
+        x0, v0 = _stop(x0 + h * v0 + h * h / 6.0 * (a0 + b0 + c0), v0 + h / 6.0 * (a0 + 2.0 * b0 + 2.0 * c0 + e0), lower[0], upper[0], vmax)
+        x1, v1 = _stop(x1 + h * v1 + h * h / 6.0 * (a1 + b1 + c1), v1 + h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + e1), lower[1], upper[1], vmax)
+        x2, v2 = _stop(x2 + h * v2 + h * h / 6.0 * (a2 + b2 + c2), v2 + h / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + e2), lower[2], upper[2], vmax)
     q[0], q[1], q[2] = x0, x1, x2
     dq[0], dq[1], dq[2] = v0, v1, v2
 
@@ -238,9 +242,9 @@ def _jac_dot_one(p, q, dq, out):
 
 
 @numba.njit(**_JIT)
-def _rk4_batch(p, q, dq, tau, dt, substeps, lower, upper):
+def _rk4_batch(p, q, dq, tau, dt, substeps, lower, upper, vmax):
     for n in range(q.shape[0]):
-        _rk4_one(p, q[n], dq[n], tau[n], dt, substeps, lower, upper)
+        _rk4_one(p, q[n], dq[n], tau[n], dt, substeps, lower, upper, vmax)
 
 
 @numba.njit(**_JIT)
@@ -469,13 +473,14 @@ def rk4_step(
     substeps: int = 1,
     params: PhantomOmniParams | None = None,
     joint_limits: tuple[float, float] = (-np.pi, np.pi),
+    velocity_limit: float = np.inf,
     out: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance (θ, θ̇) by ``dt`` under zero-order-hold torque ``tau`` (N·m, already saturated).
 
     ``substeps`` classical RK4 steps of ``dt / substeps``; after each, the joint stops of SPEC §2
-    clip θ into ``joint_limits`` and zero the velocity components that drive into a stop.
-    Returns new arrays ``(θ, θ̇)``; pass ``out=(θ, θ̇)`` (contiguous float64 (N, 3)) to update in place.
+    clip θ into ``joint_limits`` and zero the velocity components that drive into a stop; velocities
+    are clipped to ``±velocity_limit`` (rad/s). Returns new arrays ``(θ, θ̇)``; pass ``out=(θ, θ̇)`` (contiguous float64 (N, 3)) to update in place.
     """
     if not dt > 0:
         raise ValueError(f"dt must be positive, got {dt}")
@@ -491,7 +496,7 @@ def rk4_step(
         q, dq = q.copy(), dq.copy()
     lower = np.full(3, joint_limits[0], dtype=np.float64)
     upper = np.full(3, joint_limits[1], dtype=np.float64)
-    _rk4_batch(_params(params), q, dq, t, float(dt), int(substeps), lower, upper)
+    _rk4_batch(_params(params), q, dq, t, float(dt), int(substeps), lower, upper, float(velocity_limit))
     return _unbatch(single, q, dq)
 
 
@@ -517,6 +522,7 @@ class Integrator:
     :param substeps: RK4 sub-steps per period
     :param params: physical parameters
     :param joint_limits: (lower, upper) joint stops (rad)
+    :param velocity_limit: joint speed limit (rad/s), ``inf`` for none
     """
 
     def __init__(
@@ -525,6 +531,7 @@ class Integrator:
         substeps: int = 1,
         params: PhantomOmniParams | None = None,
         joint_limits: tuple[float, float] = (-np.pi, np.pi),
+        velocity_limit: float = np.inf,
     ):
         if not dt > 0:
             raise ValueError(f"dt must be positive, got {dt}")
@@ -535,7 +542,8 @@ class Integrator:
         self._p = _params(params)
         self._lower = np.full(3, joint_limits[0], dtype=np.float64)
         self._upper = np.full(3, joint_limits[1], dtype=np.float64)
+        self._vmax = float(velocity_limit)
 
     def step(self, theta: np.ndarray, dtheta: np.ndarray, tau: np.ndarray) -> None:
         """Advance the (N, 3) arrays ``theta``, ``dtheta`` in place by one period under ``tau``."""
-        _rk4_batch(self._p, theta, dtheta, tau, self.dt, self.substeps, self._lower, self._upper)
+        _rk4_batch(self._p, theta, dtheta, tau, self.dt, self.substeps, self._lower, self._upper, self._vmax)

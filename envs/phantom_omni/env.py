@@ -52,7 +52,7 @@ def _observe(p, q, dq, xd, dxd, raw):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _step_kernel(p, q, dq, action, limit, disturbance_gain, t, dt, substeps, lower, upper, xd, dxd, raw, applied, disturbance):
+def _step_kernel(p, q, dq, action, limit, disturbance_gain, t, dt, substeps, lower, upper, vmax, xd, dxd, raw, applied, disturbance):
     """One control period: saturate, add the disturbance (Eq. 26), integrate (Eq. 1), observe.
 
     Returns ``False`` (and does nothing) if the action is not finite.
@@ -68,7 +68,7 @@ def _step_kernel(p, q, dq, action, limit, disturbance_gain, t, dt, substeps, low
     disturbance[2] = disturbance_gain * np.sin(t)
     for i in range(3):
         tau[i] = applied[i] + disturbance[i]
-    dynamics._rk4_one(p, q, dq, tau, dt, substeps, lower, upper)
+    dynamics._rk4_one(p, q, dq, tau, dt, substeps, lower, upper, vmax)
     _observe(p, q, dq, xd, dxd, raw)
     return True
 
@@ -83,7 +83,7 @@ class PhantomOmniTrackingEnv(gym.Env):
 
     integrated with RK4 (``substeps`` per control period ``dt = 0.01 s``) under a zero-order-hold torque
     τ saturated to ``[−torque_limit, torque_limit]``; the joint stops clip θ to ``joint_limits`` and
-    zero the velocity driving into a stop. The tip ``x = FK(θ)`` (Eq. 4) must follow ``x_d(t)``
+    zero the velocity driving into a stop (|θ̇| is also capped at ``max_joint_velocity``). The tip ``x = FK(θ)`` (Eq. 4) must follow ``x_d(t)``
     (default: the paper's Eq. 25, ``[0.1 sin t + 0.12, 0.1 cos t + 0.12, 0.1 sin t]`` m).
 
     ## Action space
@@ -129,7 +129,7 @@ class PhantomOmniTrackingEnv(gym.Env):
 
     ## Info
     ``tracking_error`` (e, m), ``tip_position``, ``target_position``, ``torque`` (applied, after
-    saturation), ``disturbance`` (τ_d), ``time`` (s, since the episode start).
+    saturation), ``disturbance`` (τ_d), ``joint_angles`` (θ, rad), ``time`` (s, since the episode start).
 
     :param reference: reference name (``"paper"``, ``"figure_eight"``, ``"random"``) or a
         :class:`~phantom_omni.references.Reference`
@@ -139,6 +139,9 @@ class PhantomOmniTrackingEnv(gym.Env):
     :param substeps: RK4 sub-steps per control period
     :param torque_limit: torque saturation (N·m)
     :param joint_limits: (lower, upper) joint stops (rad)
+    :param max_joint_velocity: joint speed limit (rad/s); the default 1000 is never reached with the
+        paper's settings (bang-bang ±5 N·m peaks near 190 rad/s) and only keeps the state bounded, hence
+        finite, under extreme settings (large torques with long periods)
     :param initial_theta: start joint angles (rad)
     :param initial_noise: std of Gaussian noise on the start angles (rad)
     :param start_near_reference: start at the inverse kinematics of the first reference point
@@ -164,6 +167,7 @@ class PhantomOmniTrackingEnv(gym.Env):
         substeps: int = 1,
         torque_limit: float = 5.0,
         joint_limits: tuple[float, float] = (-np.pi, np.pi),
+        max_joint_velocity: float = 1000.0,
         initial_theta: Sequence[float] = (0.3, 0.3, 0.8),
         initial_noise: float = 0.0,
         start_near_reference: bool = False,
@@ -185,6 +189,7 @@ class PhantomOmniTrackingEnv(gym.Env):
         _check(np.isfinite(torque_limit) and torque_limit > 0, f"torque_limit must be positive, got {torque_limit!r}")
         lo, hi = (float(v) for v in joint_limits)
         _check(np.isfinite(lo) and np.isfinite(hi) and lo < hi, f"joint_limits must be finite with lower < upper, got {joint_limits!r}")
+        _check(max_joint_velocity > 0, f"max_joint_velocity must be positive (rad/s), got {max_joint_velocity!r}")
         initial = np.asarray(initial_theta, dtype=np.float64)
         _check(initial.shape == (3,) and np.all(np.isfinite(initial)), f"initial_theta must be 3 finite angles, got {initial_theta!r}")
         _check(np.all((initial >= lo) & (initial <= hi)), f"initial_theta {initial_theta!r} lies outside joint_limits {joint_limits!r}")
@@ -201,6 +206,7 @@ class PhantomOmniTrackingEnv(gym.Env):
         self.substeps = int(substeps)
         self.torque_limit = float(torque_limit)
         self.joint_limits = (lo, hi)
+        self.max_joint_velocity = float(max_joint_velocity)
         self.initial_theta = initial
         self.initial_noise = float(initial_noise)
         self.start_near_reference = bool(start_near_reference)
@@ -270,7 +276,7 @@ class PhantomOmniTrackingEnv(gym.Env):
         fires = self.disturbance_probability > 0 and self.np_random.random() > 1.0 - self.disturbance_probability
         raw, tau, disturbance = np.empty(24), np.empty(3), np.empty(3)
         ok = _step_kernel(self._p, self._theta, self._dtheta, action, self.torque_limit,
-                          self.disturbance_scale if fires else 0.0, t, self.dt, self.substeps, self._lower, self._upper,
+                          self.disturbance_scale if fires else 0.0, t, self.dt, self.substeps, self._lower, self._upper, self.max_joint_velocity,
                           self._ref_pos[self._step + 1], self._ref_vel[self._step + 1], raw, tau, disturbance)
         if not ok:
             raise ValueError(f"action must be finite, got {action}")
@@ -289,6 +295,7 @@ class PhantomOmniTrackingEnv(gym.Env):
             "target_position": raw[12:15],
             "torque": tau,
             "disturbance": disturbance,
+            "joint_angles": raw[0:3],
             "time": self._step * self.dt,
         }
 
