@@ -94,6 +94,8 @@ class Rollout:
     disturbance: np.ndarray
     rewards: np.ndarray  # (n_seeds, T)
     seeds: list[int] = field(default_factory=list)
+    joint_angles: np.ndarray | None = None  # θ after each step (n_seeds, T, 3), rad
+    times: np.ndarray | None = None  # simulated time after each step (T,), s
 
     def metrics(self) -> list[TrackingMetrics]:
         return [tracking_metrics(e, t) for e, t in zip(self.errors, self.torques)]
@@ -141,8 +143,9 @@ def rollout(
     n_steps = envs[0].unwrapped.max_episode_steps
     n = len(seeds)
     shape = (n, n_steps, 3)
-    rec = {k: np.zeros(shape) for k in ("errors", "torques", "tip", "target", "disturbance")}
+    rec = {k: np.zeros(shape) for k in ("errors", "torques", "tip", "target", "disturbance", "joint_angles")}
     rewards = np.zeros((n, n_steps))
+    times = np.zeros(n_steps)
     state = None
     episode_start = np.ones(n, dtype=bool)
     for t in range(n_steps):
@@ -150,14 +153,16 @@ def rollout(
         obs, reward, _, infos = venv.step(np.asarray(action).reshape(n, -1))
         episode_start = np.zeros(n, dtype=bool)
         rewards[:, t] = venv.get_original_reward() if isinstance(venv, VecNormalize) else reward
+        times[t] = infos[0]["time"]
         for i, info in enumerate(infos):
             rec["errors"][i, t] = info["tracking_error"]
             rec["torques"][i, t] = info["torque"]
             rec["tip"][i, t] = info["tip_position"]
             rec["target"][i, t] = info["target_position"]
             rec["disturbance"][i, t] = info["disturbance"]
+            rec["joint_angles"][i, t] = info["joint_angles"]
     venv.close()
-    return Rollout(rewards=rewards, seeds=seeds, **rec)
+    return Rollout(rewards=rewards, seeds=seeds, times=times, **rec)
 
 
 def _frozen_vecnormalize(stats: VecNormalize | str, venv: VecEnv) -> VecNormalize:
