@@ -344,14 +344,7 @@ class MlpLstmPolicy(SACPolicy):
 
     def _get_constructor_parameters(self) -> Dict[str, Any]:
         data = super()._get_constructor_parameters()
-        data.update(
-            dict(
-                lstm_hidden_size=self.lstm_hidden_size,
-                n_lstm_layers=self.n_lstm_layers,
-                enable_critic_lstm=self.enable_critic_lstm,
-                lstm_kwargs=self.lstm_kwargs,
-            )
-        )
+        data.update(self._lstm_arguments(), enable_critic_lstm=self.enable_critic_lstm)
         return data
 
     def _lstm_arguments(self) -> Dict[str, Any]:
