@@ -8,8 +8,10 @@ from imitation.rewards.reward_nets import BasicRewardNet, BasicShapedRewardNet
 
 from pendulum_expert import PendulumExpert
 from sb3_slgail.demonstrations import DemonstrationError, collect_demonstrations, flatten_transitions
-from sb3_slgail.slgail import REWARD_FORMS, SACGAIL, AdversarialReward
+from sb3_slgail.slgail import REWARD_FORMS, SACGAIL, SLGAIL, AdversarialReward
 from sb3_slgail.slgail.adversarial import ExpertBatch
+
+ALGOS = {"SACGAIL": (SACGAIL, "MlpPolicy"), "SLGAIL": (SLGAIL, "MlpLstmPolicy")}
 
 
 class RandomPolicy:
@@ -60,10 +62,11 @@ def test_discriminator_separates_expert_from_random(demos, gradient_penalty):
     assert 0.5 * (acc_expert + acc_random) > 0.9, (acc_expert, acc_random)
 
 
-@pytest.fixture
-def trained_gail(demos):
-    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=100, buffer_size=2000,
-                    policy_kwargs=dict(net_arch=[32, 32]), seed=0)
+@pytest.fixture(params=sorted(ALGOS))
+def trained_gail(request, demos):
+    cls, policy = ALGOS[request.param]
+    model = cls(policy, "Pendulum-v1", demonstrations=demos, learning_starts=100, buffer_size=2000,
+                policy_kwargs=dict(net_arch=[32, 32]), seed=0)
     model.learn(300)
     return model
 
@@ -81,7 +84,7 @@ def test_rewards_are_relabelled_with_the_current_discriminator(trained_gail):
     after = model.replay_buffer.sample(64)
     assert not th.allclose(before, after.rewards)  # a stale reward would not have moved
     expected = model.adversarial.rewards(raw.observations, raw.actions, raw.next_observations, raw.dones)
-    th.testing.assert_close(after.rewards.reshape(-1), expected)
+    th.testing.assert_close(after.rewards.reshape(-1), expected.reshape(-1))
 
 
 def test_expert_actions_are_put_on_the_generator_scale(demos):
@@ -89,10 +92,12 @@ def test_expert_actions_are_put_on_the_generator_scale(demos):
     np.testing.assert_allclose(model.adversarial.expert["acts"], flatten_transitions(demos)["acts"] / 2.0, atol=1e-6)
 
 
-def test_discriminator_trained_on_schedule_and_logged(demos):
-    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=50, buffer_size=500,
-                    disc_train_freq=4, n_disc_updates=2, train_freq=1, gradient_steps=1,
-                    policy_kwargs=dict(net_arch=[16]), seed=0)
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_discriminator_trained_on_schedule_and_logged(demos, algo):
+    cls, policy = ALGOS[algo]
+    model = cls(policy, "Pendulum-v1", demonstrations=demos, learning_starts=50, buffer_size=500,
+                disc_train_freq=4, n_disc_updates=2, train_freq=1, gradient_steps=1,
+                policy_kwargs=dict(net_arch=[16]), seed=0)
     calls = []
     original = model.adversarial.update
     model.adversarial.update = lambda batch: calls.append(1) or original(batch)
@@ -105,7 +110,7 @@ def test_save_load_round_trip_and_resume(tmp_path, trained_gail, demos):
     model = trained_gail
     path = tmp_path / "gail.zip"
     model.save(path)
-    loaded = SACGAIL.load(path, env=gym.make("Pendulum-v1"), demonstrations=demos)
+    loaded = type(model).load(path, env=gym.make("Pendulum-v1"), demonstrations=demos)
     for a, b in zip(model.adversarial.reward_net.state_dict().values(), loaded.adversarial.reward_net.state_dict().values()):
         th.testing.assert_close(a, b)
     assert loaded.adversarial.optimizer.state_dict()["state"]  # optimiser moments restored
@@ -144,10 +149,26 @@ def test_shaped_reward_net_works(demos):
         ({"reward_net_class": th.nn.Linear}, ValueError, "RewardNet"),
     ],
 )
-def test_bad_arguments(demos, kwargs, error, message):
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_bad_arguments(demos, kwargs, error, message, algo):
+    cls, policy = ALGOS[algo]
     with pytest.raises(error, match=message):
-        model = SACGAIL("MlpPolicy", "Pendulum-v1", **{"demonstrations": demos, "buffer_size": 100, **kwargs})
+        model = cls(policy, "Pendulum-v1", **{"demonstrations": demos, "buffer_size": 100, **kwargs})
         model.learn(10)
+
+
+def test_slgail_disc_batch_must_hold_whole_windows(demos):
+    with pytest.raises(ValueError, match="multiple of sequence_length"):
+        SLGAIL("MlpLstmPolicy", "Pendulum-v1", demonstrations=demos, disc_batch_size=100, buffer_size=100)
+
+
+def test_slgail_generator_batches_drop_padding(demos):
+    model = SLGAIL("MlpLstmPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=10, buffer_size=1000,
+                   policy_kwargs=dict(net_arch=[16]), seed=0)
+    model.learn(230)  # one 200-step episode plus 30 steps: windows near the write head get padded
+    batch = model._generator_batch(256)
+    assert batch.observations.ndim == 2 and len(batch.observations) == len(batch.actions) == len(batch.dones)
+    assert len(batch.actions) <= 256
 
 
 def test_demonstrations_for_another_env_fail_before_training():

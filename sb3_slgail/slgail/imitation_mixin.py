@@ -111,9 +111,18 @@ class AdversarialImitationMixin:
         return batch._replace(rewards=rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype))
 
     def _generator_batch(self, n: int) -> ExpertBatch:
-        """``n`` generator transitions from the replay buffer, flat, as the discriminator sees them."""
+        """Up to ``n`` generator transitions from the replay buffer, flat, as the discriminator sees them.
+
+        Sequence batches (windows with a ``mask``) are flattened and their padding dropped.
+        """
         batch = self.replay_buffer.sample_raw(n, env=self._vec_normalize_env)
-        return ExpertBatch(batch.observations, batch.actions, batch.next_observations, batch.dones.reshape(-1))
+        obs, acts, next_obs, dones = batch.observations, batch.actions, batch.next_observations, batch.dones
+        mask = getattr(batch, "mask", None)
+        if mask is None:
+            return ExpertBatch(obs, acts, next_obs, dones.reshape(-1))
+        valid = mask.reshape(-1) > 0
+        flat = lambda x: x.reshape(-1, *x.shape[2:])[valid]  # noqa: E731
+        return ExpertBatch(flat(obs), flat(acts), flat(next_obs), dones.reshape(-1)[valid])
 
     def _train_discriminator(self, gradient_steps: int) -> None:
         self._gen_steps_since_disc += gradient_steps

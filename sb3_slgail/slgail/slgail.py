@@ -1,0 +1,73 @@
+"""SLGAIL: off-policy GAIL whose generator is RecurrentSAC (SAC-LSTM), the paper's Algorithm 2."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Sequence
+
+from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
+
+from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
+from sb3_slgail.recurrent_sac import RecurrentSAC
+from sb3_slgail.slgail.adversarial import RewardRelabellingMixin
+from sb3_slgail.slgail.imitation_mixin import AdversarialImitationMixin
+
+__all__ = ["SLGAIL", "RelabellingSequenceReplayBuffer"]
+
+
+class RelabellingSequenceReplayBuffer(RewardRelabellingMixin, SequenceReplayBuffer):
+    """The sequence replay buffer whose sampled windows carry rewards from the current discriminator."""
+
+
+class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
+    """SL-GAIL (Hu et al., Biomimetics 2024, Algorithm 2): GAIL with a SAC-LSTM generator, off-policy.
+
+    The generator is :class:`~sb3_slgail.RecurrentSAC` (an LSTM actor over windows of each episode);
+    every sampled window's rewards are recomputed by the current discriminator, which is trained from
+    replay vs expert transitions (see :mod:`sb3_slgail.slgail.adversarial`). Same adversarial code as
+    :class:`~sb3_slgail.SACGAIL`; the env's reward is only logged.
+
+    :param policy: ``"MlpLstmPolicy"`` (or a subclass of ``MlpLstmPolicy``)
+    :param env: the environment (id, gym env or VecEnv)
+    :param demonstrations: expert demonstrations: a folder saved by
+        :func:`sb3_slgail.demonstrations.save_demonstrations` or a sequence of imitation ``Trajectory``
+    :param reward_net_class: discriminator network, any imitation ``RewardNet`` subclass
+    :param reward_net_kwargs: its keyword arguments (default: one hidden layer of 256)
+    :param disc_learning_rate: discriminator learning rate (Table A2: 1e-3)
+    :param disc_batch_size: transitions per discriminator update (each side); a multiple of
+        ``sequence_length``, since generator transitions are drawn as windows (padding dropped)
+    :param n_disc_updates: discriminator updates each time it is trained
+    :param disc_train_freq: train the discriminator every this many generator gradient steps
+    :param gradient_penalty: weight of the discriminator's gradient penalty (0: none)
+    :param reward_form: ``"logit"`` (default), ``"gail"`` or ``"log_d"``
+    :param replay_buffer_class: must mix in ``RewardRelabellingMixin`` (default ``RelabellingSequenceReplayBuffer``)
+    :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
+    """
+
+    def __init__(
+        self,
+        policy: str | type,
+        env: Any,
+        demonstrations: str | os.PathLike | Sequence | None = None,
+        reward_net_class: type[RewardNet] = BasicRewardNet,
+        reward_net_kwargs: dict[str, Any] | None = None,
+        disc_learning_rate: float = 1e-3,
+        disc_batch_size: int = 256,
+        n_disc_updates: int = 1,
+        disc_train_freq: int = 1,
+        gradient_penalty: float = 0.0,
+        reward_form: str = "logit",
+        replay_buffer_class: type | None = None,
+        _init_setup_model: bool = True,
+        **kwargs: Any,
+    ):
+        sequence_length = kwargs.get("sequence_length", 16)
+        if disc_batch_size % sequence_length:
+            raise ValueError(f"disc_batch_size ({disc_batch_size}) must be a multiple of sequence_length ({sequence_length})")
+        self._init_adversarial(demonstrations, reward_net_class, reward_net_kwargs, disc_learning_rate,
+                               disc_batch_size, n_disc_updates, disc_train_freq, gradient_penalty, reward_form)
+        super().__init__(policy, env,
+                         replay_buffer_class=self._check_buffer_class(replay_buffer_class, RelabellingSequenceReplayBuffer),
+                         _init_setup_model=_init_setup_model, **kwargs)
+        if _init_setup_model and self.demonstrations is not None:
+            self._load_expert()
