@@ -85,6 +85,16 @@ CONFIGS: dict[str, dict[str, Any]] = {
     ),
 }
 
+def _algos() -> dict[str, tuple[type, str, dict[str, Any]]]:
+    from stable_baselines3 import SAC
+
+    from sb3_slgail import RecurrentSAC
+
+    # Table A2's separate critic and α learning rates where the algorithm has them (SB3's SAC has one).
+    return {"sac": (SAC, "MlpPolicy", {}),
+            "recurrent_sac": (RecurrentSAC, "MlpLstmPolicy", {"qf_learning_rate": 3e-3, "ent_coef_learning_rate": 3e-4})}
+
+
 PROTOCOL_KEYS = ("max_episode_steps", "random_reference_phase", "start_near_reference", "initial_noise")
 
 
@@ -92,7 +102,6 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
     """Train one (config, seed) and return its learning curve; writes the JSON as it goes."""
     import numpy as np
     import torch
-    from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
@@ -108,8 +117,8 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
     venv = make_vec_env("PhantomOmniTracking-v0", n_envs=1, seed=seed, env_kwargs=env_kwargs)
     if cfg["normalize"]:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
-    algo_cls = _algo_class(algo)
-    model = algo_cls("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **cfg["algo_kwargs"])
+    algo_cls, policy, extra = _algos()[algo]
+    model = algo_cls(policy, venv, seed=seed, verbose=0, device="cpu", **{**cfg["algo_kwargs"], **extra})
     record: dict[str, Any] = {
         "algo": algo, "config": name, "seed": seed, "budget": steps, "settings": copy.deepcopy(cfg),
         "curve": [], "complete": False,
@@ -142,18 +151,6 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
     record["complete"] = True
     _write(path, record)
     return record
-
-
-def _algo_class(algo: str):
-    if algo == "sac":
-        from stable_baselines3 import SAC
-
-        return SAC
-    if algo == "recurrent_sac":
-        from sb3_slgail import RecurrentSAC
-
-        return RecurrentSAC
-    raise ValueError(f"unknown algo {algo!r}")
 
 
 def _write(path: Path, record: dict[str, Any]) -> None:

@@ -1,0 +1,81 @@
+"""Loading agents by spec: zips, zoo run folders, the controller, and clear errors for bad files."""
+
+import numpy as np
+import pytest
+from stable_baselines3 import SAC
+
+from phantom_omni.controllers import ComputedTorqueController
+from sb3_slgail.agents import algorithm_class, load_agent
+
+ENV = "PhantomOmniTracking-v0"
+
+
+@pytest.fixture(scope="module")
+def tiny_sac_zip(tmp_path_factory):
+    path = tmp_path_factory.mktemp("agents") / "tiny.zip"
+    SAC("MlpPolicy", ENV, buffer_size=10, policy_kwargs=dict(net_arch=[8]), seed=0).save(path)
+    return path
+
+
+def test_controller_spec():
+    agent = load_agent("computed_torque")
+    assert isinstance(agent.policy, ComputedTorqueController) and agent.label == "computed-torque"
+
+
+def test_zip_spec_loads_without_a_full_buffer(tiny_sac_zip):
+    agent = load_agent(f"sac:{tiny_sac_zip}", label="tiny")
+    assert agent.label == "tiny" and agent.policy.buffer_size == 1 and agent.vec_normalize_path is None
+    action, _ = agent.policy.predict(np.zeros(24, dtype=np.float32), deterministic=True)
+    assert action.shape == (3,)
+
+
+def test_zoo_run_folder_reads_env_kwargs_and_vecnormalize(tmp_path, tiny_sac_zip):
+    run = tmp_path / "sac" / f"{ENV}_1"
+    (run / ENV).mkdir(parents=True)
+    (run / f"{ENV}.zip").write_bytes(tiny_sac_zip.read_bytes())
+    (run / ENV / "vecnormalize.pkl").write_bytes(b"")
+    (run / ENV / "config.yml").write_text(
+        "!!python/object/apply:collections.OrderedDict\n"
+        "- - - env_kwargs\n    - observation_scale: physical\n  - - gamma\n    - 0.98\n"
+    )
+    agent = load_agent(f"sac:{run}")
+    assert agent.env_kwargs == {"observation_scale": "physical"}
+    assert agent.vec_normalize_path == run / ENV / "vecnormalize.pkl"
+
+
+def test_zoo_config_python_tags_are_not_executed(tmp_path, tiny_sac_zip):
+    run = tmp_path / "run"
+    (run / ENV).mkdir(parents=True)
+    (run / f"{ENV}.zip").write_bytes(tiny_sac_zip.read_bytes())
+    marker = tmp_path / "pwned"
+    (run / ENV / "config.yml").write_text(f"!!python/object/apply:os.system ['touch {marker}']\n")
+    with pytest.raises(Exception, match="could not determine a constructor|cannot parse"):
+        load_agent(f"sac:{run}")
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize("case", ["no_colon", "unknown_algo", "missing", "truncated", "not_a_zip"])
+def test_bad_specs_and_files_name_the_problem(tmp_path, tiny_sac_zip, case):
+    if case == "no_colon":
+        spec, message = "model.zip", "ALGO:PATH"
+    elif case == "unknown_algo":
+        spec, message = f"nope:{tiny_sac_zip}", "unknown algorithm 'nope'"
+    elif case == "missing":
+        spec, message = f"sac:{tmp_path / 'gone.zip'}", "does not exist"
+    elif case == "truncated":
+        bad = tmp_path / "cut.zip"
+        bad.write_bytes(tiny_sac_zip.read_bytes()[:500])
+        spec, message = f"sac:{bad}", "cannot load sac model from .*cut.zip"
+    else:
+        bad = tmp_path / "text.zip"
+        bad.write_text("hello")
+        spec, message = f"sac:{bad}", "cannot load sac model from .*text.zip"
+    with pytest.raises(ValueError, match=message):
+        load_agent(spec)
+
+
+def test_algorithm_registry_resolves_ours():
+    from sb3_slgail import SACGAIL, SLGAIL, RecurrentSAC
+
+    assert algorithm_class("recurrent_sac") is RecurrentSAC
+    assert algorithm_class("slgail") is SLGAIL and algorithm_class("sac_gail") is SACGAIL
