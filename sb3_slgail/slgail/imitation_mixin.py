@@ -30,24 +30,33 @@ class AdversarialImitationMixin:
     of trajectories is not (pass ``demonstrations=`` to ``load`` to resume training).
     """
 
-    def _init_adversarial(
+    default_replay_buffer_class: type
+    """The relabelling buffer of the generator algorithm (set by each concrete class)."""
+
+    def __init__(
         self,
-        demonstrations: str | os.PathLike | Sequence | None,
-        reward_net_class: type[RewardNet],
-        reward_net_kwargs: dict[str, Any] | None,
-        disc_learning_rate: float,
-        disc_batch_size: int,
-        n_disc_updates: int,
-        disc_train_freq: int,
-        gradient_penalty: float,
-        reward_form: str,
-    ) -> None:
+        policy: str | type,
+        env: Any,
+        demonstrations: str | os.PathLike | Sequence | None = None,
+        reward_net_class: type[RewardNet] = BasicRewardNet,
+        reward_net_kwargs: dict[str, Any] | None = None,
+        disc_learning_rate: float = 1e-3,
+        disc_batch_size: int = 256,
+        n_disc_updates: int = 1,
+        disc_train_freq: int = 1,
+        gradient_penalty: float = 0.0,
+        reward_form: str = "logit",
+        replay_buffer_class: type | None = None,
+        _init_setup_model: bool = True,
+        **kwargs: Any,
+    ):
         if n_disc_updates < 0:
             raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
         if disc_train_freq < 1:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
-        if isinstance(reward_net_class, RewardNet) or not (isinstance(reward_net_class, type) and issubclass(reward_net_class, RewardNet)):
+        if not (isinstance(reward_net_class, type) and issubclass(reward_net_class, RewardNet)):
             raise ValueError(f"reward_net_class must be a subclass of imitation's RewardNet, got {reward_net_class!r}")
+        self._check_generator_arguments(disc_batch_size, kwargs)
         self.demonstrations = str(demonstrations) if isinstance(demonstrations, os.PathLike) else demonstrations
         self.reward_net_class = reward_net_class
         self.reward_net_kwargs = dict(DEFAULT_REWARD_NET_KWARGS if reward_net_kwargs is None else reward_net_kwargs)
@@ -58,6 +67,13 @@ class AdversarialImitationMixin:
         self.gradient_penalty = float(gradient_penalty)
         self.reward_form = reward_form
         self._gen_steps_since_disc = 0
+        buffer_class = self._check_buffer_class(replay_buffer_class, self.default_replay_buffer_class)
+        super().__init__(policy, env, replay_buffer_class=buffer_class, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
+        if _init_setup_model and self.demonstrations is not None:
+            self._load_expert()
+
+    def _check_generator_arguments(self, disc_batch_size: int, generator_kwargs: dict[str, Any]) -> None:
+        """Reject adversarial settings the generator cannot serve (override per generator)."""
 
     @staticmethod
     def _check_buffer_class(replay_buffer_class: type | None, default: type) -> type:

@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from typing import Any, Sequence
-
-from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
 from stable_baselines3 import SAC
 from stable_baselines3.common.buffers import ReplayBuffer
 
@@ -43,26 +39,4 @@ class SACGAIL(AdversarialImitationMixin, SAC):
     :param kwargs: every other argument of :class:`~stable_baselines3.SAC`
     """
 
-    def __init__(
-        self,
-        policy: str | type,
-        env: Any,
-        demonstrations: str | os.PathLike | Sequence | None = None,
-        reward_net_class: type[RewardNet] = BasicRewardNet,
-        reward_net_kwargs: dict[str, Any] | None = None,
-        disc_learning_rate: float = 1e-3,
-        disc_batch_size: int = 256,
-        n_disc_updates: int = 1,
-        disc_train_freq: int = 1,
-        gradient_penalty: float = 0.0,
-        reward_form: str = "logit",
-        replay_buffer_class: type | None = None,
-        _init_setup_model: bool = True,
-        **kwargs: Any,
-    ):
-        self._init_adversarial(demonstrations, reward_net_class, reward_net_kwargs, disc_learning_rate,
-                               disc_batch_size, n_disc_updates, disc_train_freq, gradient_penalty, reward_form)
-        super().__init__(policy, env, replay_buffer_class=self._check_buffer_class(replay_buffer_class, RelabellingReplayBuffer),
-                         _init_setup_model=_init_setup_model, **kwargs)
-        if _init_setup_model and self.demonstrations is not None:
-            self._load_expert()
+    default_replay_buffer_class = RelabellingReplayBuffer

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import os
-from typing import Any, Sequence
-
-from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
+from typing import Any
 
 from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
 from sb3_slgail.recurrent_sac import RecurrentSAC
@@ -44,30 +41,9 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
     """
 
-    def __init__(
-        self,
-        policy: str | type,
-        env: Any,
-        demonstrations: str | os.PathLike | Sequence | None = None,
-        reward_net_class: type[RewardNet] = BasicRewardNet,
-        reward_net_kwargs: dict[str, Any] | None = None,
-        disc_learning_rate: float = 1e-3,
-        disc_batch_size: int = 256,
-        n_disc_updates: int = 1,
-        disc_train_freq: int = 1,
-        gradient_penalty: float = 0.0,
-        reward_form: str = "logit",
-        replay_buffer_class: type | None = None,
-        _init_setup_model: bool = True,
-        **kwargs: Any,
-    ):
-        sequence_length = kwargs.get("sequence_length", 16)
+    default_replay_buffer_class = RelabellingSequenceReplayBuffer
+
+    def _check_generator_arguments(self, disc_batch_size: int, generator_kwargs: dict[str, Any]) -> None:
+        sequence_length = generator_kwargs.get("sequence_length", 16)
         if disc_batch_size % sequence_length:
             raise ValueError(f"disc_batch_size ({disc_batch_size}) must be a multiple of sequence_length ({sequence_length})")
-        self._init_adversarial(demonstrations, reward_net_class, reward_net_kwargs, disc_learning_rate,
-                               disc_batch_size, n_disc_updates, disc_train_freq, gradient_penalty, reward_form)
-        super().__init__(policy, env,
-                         replay_buffer_class=self._check_buffer_class(replay_buffer_class, RelabellingSequenceReplayBuffer),
-                         _init_setup_model=_init_setup_model, **kwargs)
-        if _init_setup_model and self.demonstrations is not None:
-            self._load_expert()
