@@ -9,7 +9,8 @@ table and learning-curve PNG under ``benchmarks/results/recipe/``.
     python benchmarks/recipe.py report
 
 Runs are independent processes (``--jobs`` in parallel, one torch thread each); a (config, seed)
-whose JSON already holds the requested budget is skipped, so an interrupted sweep resumes.
+whose JSON already holds the requested budget is skipped, and a run interrupted after an evaluation
+resumes from its checkpoint (``$SB3_SLGAIL_RECIPE_CHECKPOINTS``, default ``~/.cache/sb3_slgail/recipe``).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import argparse
 import copy
 import json
 import os
+import shutil
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -27,6 +29,9 @@ from typing import Any
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 RESULTS = Path(__file__).resolve().parent / "results" / "recipe"
+# Checkpoints (model, replay buffer, VecNormalize, curve) at every evaluation, outside the work tree so
+# that a later session on the same machine resumes an interrupted run instead of starting over.
+CHECKPOINTS = Path(os.environ.get("SB3_SLGAIL_RECIPE_CHECKPOINTS", Path.home() / ".cache" / "sb3_slgail" / "recipe"))
 
 # Episode design for training only: short episodes from random reference phases, starting near the
 # reference. Evaluation always uses the paper's protocol.
@@ -118,12 +123,36 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
     if cfg["normalize"]:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
     algo_cls, policy, extra = _algos()[algo]
-    model = algo_cls(policy, venv, seed=seed, verbose=0, device="cpu", **{**cfg["algo_kwargs"], **extra})
+    checkpoint = CHECKPOINTS / path.stem
     record: dict[str, Any] = {
         "algo": algo, "config": name, "seed": seed, "budget": steps, "settings": copy.deepcopy(cfg),
-        "curve": [], "complete": False,
+        "curve": [], "complete": False, "resumed_at": [],
     }
-    start = time.time()
+    if (checkpoint / "model.zip").exists():
+        # Resume a run an earlier session left: model, replay buffer, VecNormalize stats and curve.
+        if cfg["normalize"]:
+            venv = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), venv.venv)
+        model = algo_cls.load(checkpoint / "model.zip", env=venv, device="cpu")
+        model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+        record = json.loads((checkpoint / "record.json").read_text())
+        record["budget"] = steps
+        record.setdefault("resumed_at", []).append(model.num_timesteps)
+        print(f"[{name} seed {seed}] resumed at step {model.num_timesteps} from {checkpoint}", flush=True)
+    else:
+        model = algo_cls(policy, venv, seed=seed, verbose=0, device="cpu", **{**cfg["algo_kwargs"], **extra})
+    start = time.time() - (record["curve"][-1]["wall_time"] if record["curve"] else 0.0)
+
+    def save_checkpoint() -> None:
+        tmp = checkpoint.with_name(checkpoint.name + ".tmp")
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        model.save(tmp / "model.zip")
+        model.save_replay_buffer(tmp / "replay_buffer.pkl")
+        if model.get_vec_normalize_env() is not None:
+            model.get_vec_normalize_env().save(str(tmp / "vecnormalize.pkl"))
+        (tmp / "record.json").write_text(json.dumps(record))
+        shutil.rmtree(checkpoint, ignore_errors=True)
+        tmp.rename(checkpoint)
 
     def evaluate(step: int) -> None:
         res = evaluate_tracking(model, seeds=[0], environments=["DFENV"], env_kwargs=eval_kwargs,
@@ -134,6 +163,8 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
         print(f"[{name} seed {seed}] step {step}: AAE mm {np.round(np.array(point['aae']) * 1e3, 1)} "
               f"AAT {np.round(point['aat'], 2)} ({point['wall_time']:.0f}s)", flush=True)
         _write(path, record)
+        if step < steps:
+            save_checkpoint()
 
     class EvalEvery(BaseCallback):
         def _on_step(self) -> bool:
@@ -141,7 +172,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
                 evaluate(self.num_timesteps)
             return True
 
-    model.learn(steps, callback=EvalEvery())
+    model.learn(steps - model.num_timesteps, callback=EvalEvery(), reset_num_timesteps=False)
     if not record["curve"] or record["curve"][-1]["step"] != steps:
         evaluate(steps)
     final = evaluate_tracking(model, seeds=[0, 1, 2], environments=["DFENV", "DENV"], env_kwargs=eval_kwargs,
@@ -150,6 +181,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
     record["wall_time"] = time.time() - start
     record["complete"] = True
     _write(path, record)
+    shutil.rmtree(checkpoint, ignore_errors=True)
     return record
 
 
