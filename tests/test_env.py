@@ -220,3 +220,18 @@ def test_random_reference_is_seeded():
     a = make_reference("random", seed=1).position(t)
     np.testing.assert_array_equal(a, make_reference("random", seed=1).position(t))
     assert not np.allclose(a, make_reference("random", seed=2).position(t))
+
+
+def test_rgb_array_render_shows_the_arm_moving():
+    env = gym.make(DFENV_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    for _ in range(50):
+        env.step(np.array([2.0, 2.0, 2.0]))
+    later = env.render()
+    assert first.shape == (240, 480, 3) and first.dtype == np.uint8
+    assert (first == [220, 40, 40]).all(-1).any()  # the tip is drawn
+    assert not np.array_equal(first, later)
+    assert PhantomOmniTrackingEnv().render() is None
+    with pytest.raises(ValueError, match="render_mode"):
+        PhantomOmniTrackingEnv(render_mode="human")

@@ -154,9 +154,10 @@ class PhantomOmniTrackingEnv(gym.Env):
     :param disturbance_scale: amplitude of the disturbance (N·m)
     :param observation_scale: ``"none"``, ``"physical"`` or an array of 24 positive scales
     :param params: physical parameters (Table A1 by default)
+    :param render_mode: ``None`` or ``"rgb_array"`` (top and side views of arm, tip and reference)
     """
 
-    metadata = {"render_modes": [], "render_fps": 100}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
 
     def __init__(
         self,
@@ -180,8 +181,12 @@ class PhantomOmniTrackingEnv(gym.Env):
         disturbance_scale: float = 5.0,
         observation_scale: str | Sequence[float] = "none",
         params: PhantomOmniParams | None = None,
+        render_mode: str | None = None,
     ):
         super().__init__()
+        _check(render_mode is None or render_mode in self.metadata["render_modes"],
+               f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
         _check(isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1,
                f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
         _check(np.isfinite(dt) and dt > 0, f"dt must be a positive number of seconds, got {dt!r}")
@@ -298,6 +303,32 @@ class PhantomOmniTrackingEnv(gym.Env):
             "joint_angles": raw[0:3],
             "time": self._step * self.dt,
         }
+
+    def render(self) -> np.ndarray | None:
+        """An RGB image (240 × 480): top view (x–y) left, side view (x–z) right; reference green,
+        arm grey, tip red. ``None`` unless ``render_mode="rgb_array"``."""
+        if self.render_mode != "rgb_array" or self._ref_pos is None:
+            return None
+        size, reach = 240, self.params.reach * 1.1
+        image = np.full((size, 2 * size, 3), 255, dtype=np.uint8)
+        elbow = dynamics.elbow_position(self._theta, self.params)
+        tip = dynamics.forward_kinematics(self._theta, self.params)
+        for panel, (a, b) in enumerate(((0, 1), (0, 2))):
+            def pixels(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                points = np.atleast_2d(points)
+                col = ((points[:, a] / reach + 1) * 0.5 * (size - 1)).astype(int) + panel * size
+                row = ((1 - (points[:, b] / reach + 1) * 0.5) * (size - 1)).astype(int)
+                keep = (row >= 0) & (row < size) & (col >= panel * size) & (col < (panel + 1) * size)
+                return row[keep], col[keep]
+
+            image[pixels(self._ref_pos)] = (40, 170, 60)
+            links = np.concatenate([np.linspace(np.zeros(3), elbow, 40), np.linspace(elbow, tip, 40)])
+            image[pixels(links)] = (110, 110, 110)
+            row, col = pixels(tip)
+            for dr in range(-2, 3):
+                for dc in range(-2, 3):
+                    image[np.clip(row + dr, 0, size - 1), np.clip(col + dc, panel * size, (panel + 1) * size - 1)] = (220, 40, 40)
+        return image
 
     # ------------------------------------------------------------------ state access
     @property
