@@ -1,0 +1,395 @@
+"""rl-baselines3-zoo integration: our algorithms in rl_zoo3's own ``train.py`` and ``enjoy.py``.
+
+:func:`register` adds ``recurrent_sac``, ``slgail`` and ``sac_gail`` (every name of
+:data:`sb3_slgail.agents.ALGORITHM_PATHS` the zoo lacks) to rl_zoo3's ``ALGOS``, their Optuna samplers
+to ``HYPERPARAMS_SAMPLER``, and registers the Phantom Omni envs. :func:`train` and :func:`enjoy` then
+hand over to ``rl_zoo3.train.train()`` / ``rl_zoo3.enjoy.enjoy()`` — same flags, same ``logs/`` layout —
+with these extensions (rl_zoo3 2.2.1 lacks them):
+
+* :class:`ZooExperimentManager` reads ``zoo_configs/<algo>.yml`` by default (``-conf`` overrides), takes
+  ``env_kwargs`` from the YAML entry (``--env-kwargs`` overrides single keys), turns ``lin_<x>`` strings
+  of ``qf_learning_rate`` / ``ent_coef_learning_rate`` into schedules and ``reward_net_class`` /
+  ``reward_net_kwargs`` strings into objects (as the zoo does for ``policy_kwargs``), and rejects an
+  unknown hyperparameter or a missing demonstration folder by name before any env or model is built;
+* ``--optimize --storage URL`` first creates the Optuna tables (:func:`prepare_storage`), so workers
+  started together on a fresh database do not race on its schema;
+* ``enjoy`` loads every off-policy algorithm with a one-slot replay buffer (rl_zoo3 does so only for
+  its own names).
+
+The ``env_kwargs`` a run used are written to its ``args.yml`` (which enjoy.py reads) and ``config.yml``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import inspect
+import sys
+import time
+from collections import OrderedDict
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterator, Optional, Sequence, Set, Tuple, Type
+
+import optuna
+import sqlalchemy.exc
+import yaml
+from rl_zoo3.exp_manager import ExperimentManager
+from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+from rl_zoo3.utils import ALGOS, get_class_by_name
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+from sb3_slgail.agents import ALGORITHM_PATHS, algorithm_class
+from sb3_slgail.demonstrations import DemonstrationError
+from sb3_slgail.slgail.imitation_mixin import AdversarialImitationMixin
+
+__all__ = [
+    "ZOO_CONFIGS",
+    "ZooConfigError",
+    "ZooExperimentManager",
+    "ReplayFreeLoader",
+    "constructor_arguments",
+    "default_config",
+    "prepare_storage",
+    "register",
+    "replay_free_algorithms",
+    "train",
+    "enjoy",
+    "sample_recurrent_sac_params",
+    "sample_sac_gail_params",
+    "sample_slgail_params",
+]
+
+ZOO_CONFIGS = Path(__file__).resolve().parent.parent / "zoo_configs"
+"""Default config folder: ``zoo_configs/`` of the source checkout (the package is installed editable)."""
+
+ZOO_KEYS = frozenset(
+    {"n_timesteps", "n_envs", "normalize", "env_kwargs", "env_wrapper", "vec_env_wrapper", "frame_stack",
+     "callback", "monitor_kwargs", "noise_type", "noise_std"}
+)
+"""Hyperparameter keys the zoo (or :class:`ZooExperimentManager`) consumes instead of the algorithm."""
+
+SCHEDULE_KEYS = ("qf_learning_rate", "ent_coef_learning_rate")
+"""Our learning rates that take the zoo's schedule strings (``lin_3e-3``) besides numbers."""
+
+
+class ZooConfigError(ValueError):
+    """A zoo hyperparameter entry that cannot be used (the key or value is named in the message)."""
+
+
+# ------------------------------------------------------------------------------------------ samplers
+
+
+def _sample_sac_core(trial: optuna.Trial) -> Dict[str, Any]:
+    """SAC's search space around Table A2 (every Table A2 value lies inside its range).
+
+    ``buffer_size`` and ``learning_starts`` are not sampled: the config's values are kept.
+    """
+    train_freq = trial.suggest_categorical("train_freq", [1, 4, 8, 16])
+    return {
+        "gamma": trial.suggest_categorical("gamma", [0.95, 0.98, 0.99, 0.995]),
+        "learning_rate": trial.suggest_float("learning_rate", 1e-5, 3e-3, log=True),
+        "batch_size": trial.suggest_categorical("batch_size", [64, 128, 256, 512]),
+        "tau": trial.suggest_categorical("tau", [0.001, 0.005, 0.01, 0.02]),
+        "train_freq": train_freq,
+        "gradient_steps": train_freq,
+    }
+
+
+def _sample_net_arch(trial: optuna.Trial) -> list:
+    return {"small": [64, 64], "medium": [256, 256], "big": [400, 300]}[
+        trial.suggest_categorical("net_arch", ["small", "medium", "big"])
+    ]
+
+
+def _sample_adversarial(trial: optuna.Trial) -> Dict[str, Any]:
+    """The discriminator's settings (``disc_batch_size`` is kept from the config)."""
+    return {
+        "disc_learning_rate": trial.suggest_float("disc_learning_rate", 1e-4, 1e-2, log=True),
+        "n_disc_updates": trial.suggest_categorical("n_disc_updates", [1, 2, 4]),
+        "disc_train_freq": trial.suggest_categorical("disc_train_freq", [1, 2, 4, 8]),
+        "gradient_penalty": trial.suggest_categorical("gradient_penalty", [0.0, 1.0, 10.0]),
+        "reward_form": trial.suggest_categorical("reward_form", ["logit", "gail", "log_d"]),
+    }
+
+
+def sample_recurrent_sac_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Dict[str, Any]:
+    """Optuna sampler for :class:`~sb3_slgail.RecurrentSAC` (rl_zoo3's sampler signature).
+
+    SAC's core settings plus the separate critic and α learning rates, the window (``sequence_length``,
+    ``burn_in``, ``hidden_state_init``) and the LSTM width; ``batch_size`` stays a multiple of
+    ``sequence_length``.
+
+    :param trial: the Optuna trial
+    :param n_actions: action dimension (unused)
+    :param n_envs: number of training envs (unused)
+    :param additional_args: the zoo's extra arguments (unused)
+    :return: constructor keyword arguments
+    """
+    hyperparams = _sample_sac_core(trial)
+    hyperparams.update(
+        qf_learning_rate=trial.suggest_float("qf_learning_rate", 1e-4, 1e-2, log=True),
+        ent_coef_learning_rate=trial.suggest_float("ent_coef_learning_rate", 1e-5, 3e-3, log=True),
+        sequence_length=trial.suggest_categorical("sequence_length", [8, 16, 32]),
+        burn_in=trial.suggest_categorical("burn_in", [0, 4, 8]),
+        hidden_state_init=trial.suggest_categorical("hidden_state_init", ["stored", "zeros"]),
+        policy_kwargs=dict(
+            net_arch=_sample_net_arch(trial),
+            lstm_hidden_size=trial.suggest_categorical("lstm_hidden_size", [64, 128, 256]),
+        ),
+    )
+    return hyperparams
+
+
+def sample_sac_gail_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Dict[str, Any]:
+    """Optuna sampler for :class:`~sb3_slgail.SACGAIL`: SAC's core settings and the discriminator's.
+
+    :param trial: the Optuna trial
+    :param n_actions: action dimension (unused)
+    :param n_envs: number of training envs (unused)
+    :param additional_args: the zoo's extra arguments (unused)
+    :return: constructor keyword arguments
+    """
+    return {**_sample_sac_core(trial), "policy_kwargs": dict(net_arch=_sample_net_arch(trial)), **_sample_adversarial(trial)}
+
+
+def sample_slgail_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Dict[str, Any]:
+    """Optuna sampler for :class:`~sb3_slgail.SLGAIL`: RecurrentSAC's space and the discriminator's.
+
+    :param trial: the Optuna trial
+    :param n_actions: action dimension (unused)
+    :param n_envs: number of training envs (unused)
+    :param additional_args: the zoo's extra arguments (unused)
+    :return: constructor keyword arguments
+    """
+    return {**sample_recurrent_sac_params(trial, n_actions, n_envs, additional_args), **_sample_adversarial(trial)}
+
+
+SAMPLERS: Dict[str, Callable[..., Dict[str, Any]]] = {
+    "recurrent_sac": sample_recurrent_sac_params,
+    "sac_gail": sample_sac_gail_params,
+    "slgail": sample_slgail_params,
+}
+
+
+# ------------------------------------------------------------------------------------------ registration
+
+
+def register() -> None:
+    """Register our algorithms, their samplers and the Phantom Omni envs with rl_zoo3 (idempotent)."""
+    from phantom_omni.registration import register_envs
+
+    register_envs()
+    for name in ALGORITHM_PATHS:
+        if name not in ALGOS:
+            ALGOS[name] = algorithm_class(name)
+    for name, sampler in SAMPLERS.items():
+        HYPERPARAMS_SAMPLER.setdefault(name, sampler)
+
+
+def default_config(algo: str, env_id: str, zoo_default: str) -> str:
+    """``zoo_configs/<algo>.yml`` if it has an entry for ``env_id`` (or the zoo has no file for ``algo``),
+    else rl_zoo3's own ``zoo_default``, so e.g. ``--algo sac --env HalfCheetah-v4`` keeps the zoo's values.
+
+    :param algo: algorithm name
+    :param env_id: gym id
+    :param zoo_default: the path rl_zoo3 would read
+    """
+    ours = ZOO_CONFIGS / f"{algo}.yml"
+    if not ours.is_file():
+        return zoo_default
+    if not Path(zoo_default).is_file() or env_id in (yaml.safe_load(ours.read_text()) or {}):
+        return str(ours)
+    return zoo_default
+
+
+def constructor_arguments(cls: Type[BaseAlgorithm]) -> Set[str]:
+    """Keyword arguments ``cls(...)`` accepts, following ``**kwargs`` up the MRO (SLGAIL → RecurrentSAC)."""
+    names: Set[str] = set()
+    for klass in cls.__mro__:
+        if "__init__" not in vars(klass):
+            continue
+        parameters = inspect.signature(klass.__init__).parameters.values()
+        names.update(p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD))
+        if not any(p.kind is p.VAR_KEYWORD for p in parameters):
+            break
+    return {name for name in names if not name.startswith("_")} - {"self", "env"}
+
+
+# ------------------------------------------------------------------------------------------ experiment manager
+
+
+class ZooExperimentManager(ExperimentManager):
+    """rl_zoo3's ``ExperimentManager`` with our defaults and checks (see the module docstring); same arguments."""
+
+    def __init__(self, *args: Any, config: Optional[str] = None, **kwargs: Any):
+        super().__init__(*args, config=config, **kwargs)
+        if config is None:
+            self.config = default_config(self.algo, self.env_name.gym_id, zoo_default=self.config)
+
+    def read_hyperparameters(self) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+        hyperparams, saved_hyperparams = super().read_hyperparameters()
+        self._check_hyperparameters(hyperparams)
+        env_kwargs = {**(hyperparams.pop("env_kwargs", None) or {}), **self.env_kwargs}
+        if self.eval_env_kwargs is self.env_kwargs:  # no --eval-env-kwargs: evaluate like training
+            self.eval_env_kwargs = env_kwargs
+        self.env_kwargs = self.args.env_kwargs = env_kwargs  # args.yml records them for enjoy.py
+        if env_kwargs:
+            saved_hyperparams["env_kwargs"] = env_kwargs
+            saved_hyperparams = OrderedDict(sorted(saved_hyperparams.items()))
+        return hyperparams, saved_hyperparams
+
+    def _check_hyperparameters(self, hyperparams: Dict[str, Any]) -> None:
+        """Unknown keys and a missing demonstration folder fail here, naming the key or the path."""
+        cls = ALGOS[self.algo]
+        source = f"{self.config} or -params"
+        accepted = constructor_arguments(cls)
+        for key in sorted(set(hyperparams) - accepted - ZOO_KEYS):
+            close = difflib.get_close_matches(key, accepted | ZOO_KEYS, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ";"
+            raise ZooConfigError(
+                f"unknown hyperparameter {key!r} for {self.algo} ({cls.__name__}) on {self.env_name.gym_id} "
+                f"(from {source}){hint} {cls.__name__} takes: {', '.join(sorted(accepted))}; "
+                f"the zoo also reads: {', '.join(sorted(ZOO_KEYS))}"
+            )
+        if issubclass(cls, AdversarialImitationMixin):
+            self._check_demonstrations(hyperparams.get("demonstrations"), source)
+
+    def _check_demonstrations(self, path: Any, source: str) -> None:
+        make = f"python -m sb3_slgail.demonstrations --agent <expert> --env {self.env_name.gym_id} --output <folder>"
+        if path is None:
+            raise DemonstrationError(
+                f"{self.algo} on {self.env_name.gym_id} needs a demonstrations folder: set "
+                f"'demonstrations: <folder>' in {self.config} or pass -params demonstrations:\"'<folder>'\" "
+                f"(make one with `{make}`)"
+            )
+        if not isinstance(path, str) or not Path(path).is_dir():
+            raise DemonstrationError(
+                f"demonstrations folder {path!r} for {self.algo} on {self.env_name.gym_id} (from {source}) "
+                f"does not exist; make it with `{make}` or pass -params demonstrations:\"'<folder>'\""
+            )
+
+    @staticmethod
+    def _preprocess_schedules(hyperparams: Dict[str, Any]) -> Dict[str, Any]:
+        hyperparams = ExperimentManager._preprocess_schedules(hyperparams)
+        for key in SCHEDULE_KEYS:
+            if hyperparams.get(key) is not None:
+                try:
+                    as_learning_rate = {"learning_rate": hyperparams[key]}
+                    hyperparams[key] = ExperimentManager._preprocess_schedules(as_learning_rate)["learning_rate"]
+                except ValueError as exc:
+                    raise ZooConfigError(f"invalid value for {key}: {hyperparams[key]!r}") from exc
+        return hyperparams
+
+    def _preprocess_hyperparams(self, hyperparams: Dict[str, Any]) -> Tuple[Dict[str, Any], Any, Any, Any]:
+        processed = super()._preprocess_hyperparams(hyperparams)
+        kwargs = processed[0]
+        if isinstance(kwargs.get("reward_net_class"), str):
+            kwargs["reward_net_class"] = get_class_by_name(kwargs["reward_net_class"])
+        if isinstance(kwargs.get("reward_net_kwargs"), str):
+            kwargs["reward_net_kwargs"] = eval(kwargs["reward_net_kwargs"])  # the zoo's semantics for policy_kwargs
+        return processed
+
+
+# ------------------------------------------------------------------------------------------ entry points
+
+
+class ReplayFreeLoader:
+    """Stands in for an off-policy class in enjoy.py's ``ALGOS``: ``load`` with a one-slot replay buffer.
+
+    :param algorithm: the off-policy algorithm class
+    """
+
+    def __init__(self, algorithm: Type[OffPolicyAlgorithm]):
+        self.algorithm = algorithm
+
+    def load(self, path: str, **kwargs: Any) -> OffPolicyAlgorithm:
+        """``algorithm.load(path, buffer_size=1, **kwargs)``."""
+        return self.algorithm.load(path, **{"buffer_size": 1, **kwargs})
+
+
+def replay_free_algorithms() -> Dict[str, Any]:
+    """rl_zoo3's ``ALGOS`` as enjoy.py sees it: every off-policy class behind a :class:`ReplayFreeLoader`."""
+    return {
+        name: ReplayFreeLoader(cls) if isinstance(cls, type) and issubclass(cls, OffPolicyAlgorithm) else cls
+        for name, cls in ALGOS.items()
+    }
+
+
+@contextmanager
+def _swapped(owner: Any, name: str, value: Any) -> Iterator[None]:
+    """Set ``owner.name = value`` for the duration of the block."""
+    previous = getattr(owner, name)
+    setattr(owner, name, value)
+    try:
+        yield
+    finally:
+        setattr(owner, name, previous)
+
+
+def _argv(prog: str, argv: Optional[Sequence[str]]) -> list:
+    return sys.argv if argv is None else [prog, *argv]
+
+
+def prepare_storage(url: str, attempts: int = 5) -> None:
+    """Create the Optuna tables of the RDB ``url`` if needed, tolerating other workers doing it too.
+
+    Workers started together on a fresh database race on its schema (one fails with ``UNIQUE constraint
+    failed: alembic_version``); rl_zoo3 2.2.1 does not retry, so sweeps prepare the storage first.
+
+    :param url: Optuna RDB URL (``sqlite:///study.db``, ``postgresql://user:password@host/db``, ...)
+    :param attempts: tries before the database error is raised
+    """
+    for attempt in range(1, attempts + 1):
+        try:
+            optuna.storages.RDBStorage(url)
+            return
+        except sqlalchemy.exc.SQLAlchemyError:
+            if attempt == attempts:
+                raise
+            time.sleep(0.2 * attempt)
+
+
+def _sweep_storage(argv: Sequence[str]) -> Optional[str]:
+    """The ``--storage`` of an ``--optimize`` command line, else ``None``."""
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("-optimize", "--optimize-hyperparameters", action="store_true")
+    parser.add_argument("--storage")
+    known, _ = parser.parse_known_args(argv)
+    return known.storage if known.optimize_hyperparameters else None
+
+
+def train(argv: Optional[Sequence[str]] = None) -> None:
+    """rl_zoo3's ``train.py`` with our algorithms, samplers, envs and :class:`ZooExperimentManager`.
+
+    :param argv: command-line arguments (default: ``sys.argv[1:]``), exactly the zoo's
+    :raises SystemExit: with the message of a configuration error (unknown hyperparameter, missing
+        demonstrations) instead of a traceback
+    """
+    import rl_zoo3.train
+
+    register()
+    argv = _argv("train.py", argv)
+    storage = _sweep_storage(argv[1:])
+    if storage is not None:
+        prepare_storage(storage)
+    try:
+        with _swapped(sys, "argv", argv), _swapped(
+            rl_zoo3.train, "ExperimentManager", ZooExperimentManager
+        ):
+            rl_zoo3.train.train()
+    except (ZooConfigError, DemonstrationError) as exc:
+        raise SystemExit(f"error: {exc}") from exc
+
+
+def enjoy(argv: Optional[Sequence[str]] = None) -> None:
+    """rl_zoo3's ``enjoy.py`` with our algorithms and envs; off-policy agents load without a replay buffer.
+
+    :param argv: command-line arguments (default: ``sys.argv[1:]``), exactly the zoo's
+    """
+    import rl_zoo3.enjoy
+
+    register()
+    with _swapped(sys, "argv", _argv("enjoy.py", argv)), _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()):
+        rl_zoo3.enjoy.enjoy()
