@@ -1,0 +1,43 @@
+# SB3's SAC (the paper's SAC baseline). rl_zoo3's own sac.yml is used for every env not listed here.
+#
+# Phantom Omni entries: Table A2 (SPEC §4) — lr 3e-4 for actor, critic and α (SB3's SAC has a single
+# learning rate; RecurrentSAC has separate ones), tau 0.005, buffer 1e6, learning_starts 5000, batch 256.
+# The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
+# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
+# training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+PhantomOmniTracking-v0: &phantom
+  n_timesteps: !!float 3e5
+  policy: 'MlpPolicy'
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  env_kwargs:
+    reward: negative_distance
+    max_episode_steps: 500
+    random_reference_phase: true
+    start_near_reference: true
+    initial_noise: 0.05
+  gamma: 0.98
+  learning_rate: !!float 3e-4
+  tau: 0.005
+  buffer_size: 1000000
+  learning_starts: 5000
+  batch_size: 256
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+
+PhantomOmniTrackingDisturbed-v0:
+  <<: *phantom
+
+# Quick checks (rl_zoo3's Pendulum values).
+Pendulum-v1:
+  n_timesteps: 20000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+
+# Pendulum without the angular velocity (registered by rl_zoo3.import_envs): SAC's memoryless baseline.
+PendulumNoVel-v1:
+  n_timesteps: !!float 5e4
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  batch_size: 256

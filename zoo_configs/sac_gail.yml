@@ -1,0 +1,54 @@
+# SACGAIL (the paper's SAC-GAIL baseline): SB3's SAC generator, off-policy discriminator.
+#
+# Phantom Omni entries: Table A2 (SPEC §4) — lr 3e-4 for actor, critic and α (SB3's SAC has a single
+# learning rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256, discriminator lr 1e-3.
+# The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
+# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
+# training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+#
+# demonstrations: a folder written by `python -m sb3_slgail.demonstrations` (the paper: rollouts of a
+# trained SAC-LSTM), relative to the working directory; override with -params demonstrations:"'path'".
+PhantomOmniTracking-v0: &phantom
+  n_timesteps: !!float 3e5
+  policy: 'MlpPolicy'
+  demonstrations: 'demos/PhantomOmniTracking-v0'
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  env_kwargs:
+    reward: negative_distance
+    max_episode_steps: 500
+    random_reference_phase: true
+    start_near_reference: true
+    initial_noise: 0.05
+  gamma: 0.98
+  learning_rate: !!float 3e-4
+  tau: 0.005
+  buffer_size: 1000000
+  learning_starts: 5000
+  batch_size: 256
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+  disc_learning_rate: !!float 1e-3
+  disc_batch_size: 256
+  n_disc_updates: 1
+  disc_train_freq: 1
+  reward_form: 'logit'
+
+PhantomOmniTrackingDisturbed-v0:
+  <<: *phantom
+  demonstrations: 'demos/PhantomOmniTrackingDisturbed-v0'
+
+# Quick checks; demonstrations e.g. from `python train.py --algo sac --env Pendulum-v1` and
+# `python -m sb3_slgail.demonstrations --agent sac:logs/sac/Pendulum-v1_1 --env Pendulum-v1 --output demos/Pendulum-v1`.
+Pendulum-v1: &pendulum
+  n_timesteps: 20000
+  policy: 'MlpPolicy'
+  demonstrations: 'demos/Pendulum-v1'
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  disc_learning_rate: !!float 1e-3
+
+PendulumNoVel-v1:
+  <<: *pendulum
+  n_timesteps: !!float 5e4
+  demonstrations: 'demos/PendulumNoVel-v1'
