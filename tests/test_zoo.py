@@ -1,0 +1,218 @@
+"""rl-baselines3-zoo integration: ``train.py`` / ``enjoy.py`` runs through rl_zoo3 with tiny budgets.
+
+Every zoo command runs in its own process (the zoo parses ``sys.argv`` and exits through argparse).
+Independent commands are started together by the module fixture ``zoo`` (the machine is shared, so
+waiting on them one after another would cost minutes); the tests then check their results.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+from typing import Dict, List
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+ENV_ID = "PhantomOmniTracking-v0"
+ALGOS = ("sac", "recurrent_sac", "sac_gail", "slgail")
+TIMEOUT = 280
+
+# Small nets and buffers (the YAML's Table A2 values are tested where the test says so).
+SMALL = ["learning_starts:50", "buffer_size:1000", "batch_size:32"]
+SMALL_RECURRENT = [*SMALL, "sequence_length:8"]
+PARAMS: Dict[str, List[str]] = {
+    "sac": [*SMALL, "policy_kwargs:dict(net_arch=[16])"],
+    # policy_kwargs from the YAML (LSTM 128 x 1); qf_learning_rate from -params
+    "recurrent_sac": [*SMALL_RECURRENT, "qf_learning_rate:0.002"],
+    "sac_gail": [*SMALL, "disc_batch_size:32", "policy_kwargs:dict(net_arch=[16])"],
+    # policy_kwargs from -params; qf_learning_rate from the YAML; a zoo schedule string for the α lr
+    "slgail": [*SMALL_RECURRENT, "disc_batch_size:32", "policy_kwargs:dict(net_arch=[16],lstm_hidden_size=8)",
+               "ent_coef_learning_rate:'lin_5e-4'"],
+}
+GAIL = ("sac_gail", "slgail")
+
+
+class Runs:
+    """Zoo commands started in the background, collected by name."""
+
+    def __init__(self, tmp: Path):
+        self.tmp, self.logs = tmp, tmp / "logs"
+        self.processes: Dict[str, subprocess.Popen] = {}
+        self.results: Dict[str, subprocess.CompletedProcess] = {}
+
+    def start(self, name: str, *command: str) -> None:
+        self.processes[name] = subprocess.Popen(
+            [sys.executable, *command], cwd=self.tmp, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+            env={**os.environ, "OMP_NUM_THREADS": "1"},
+        )
+
+    def start_train(self, name: str, *args: str) -> None:
+        self.start(name, str(ROOT / "train.py"), "--env", ENV_ID, "--num-threads", "1", *args)
+
+    def result(self, name: str) -> subprocess.CompletedProcess:
+        if name not in self.results:
+            process = self.processes[name]
+            try:
+                stdout, stderr = process.communicate(timeout=TIMEOUT)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                stdout, stderr = process.communicate()
+            self.results[name] = subprocess.CompletedProcess(process.args, process.returncode, stdout, stderr)
+        return self.results[name]
+
+    def ok(self, name: str) -> subprocess.CompletedProcess:
+        result = self.result(name)
+        assert result.returncode == 0, f"{name} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
+        return result
+
+    def kill_all(self) -> None:
+        for process in self.processes.values():
+            if process.poll() is None:
+                process.kill()
+                process.communicate()
+
+
+def run_folder(logs: Path, algo: str, run_id: int = 1) -> Path:
+    return logs / algo / f"{ENV_ID}_{run_id}"
+
+
+@pytest.fixture(scope="module")
+def zoo(tmp_path_factory: pytest.TempPathFactory):
+    """Start every command (independent ones together), in three waves; yield the ``Runs``."""
+    tmp = tmp_path_factory.mktemp("zoo")
+    runs, demos = Runs(tmp), tmp / "demos"
+    logs = runs.logs
+    train_args = lambda algo: ["--algo", algo, "-n", "200", "-f", str(logs), "--eval-freq", "100",  # noqa: E731
+                               "--eval-episodes", "1", "--env-kwargs", "max_episode_steps:100",
+                               "-params", *PARAMS[algo], *([f"demonstrations:'{demos}'"] if algo in GAIL else [])]
+    try:
+        # Wave 1: demonstrations, the plain trainings, the sweep workers, the failing commands.
+        runs.start("demos", "-m", "sb3_slgail.demonstrations", "--agent", "computed_torque", "--episodes", "2",
+                   "--output", str(demos), "--env-kwargs", '{"max_episode_steps": 100}')
+        for algo in ("sac", "recurrent_sac"):
+            runs.start_train(f"train/{algo}", *train_args(algo))
+        for worker in (1, 2):
+            runs.start_train(
+                f"optimize/{worker}", "--algo", "recurrent_sac", "-n", "100", "-optimize", "--n-trials", "1",
+                "--storage", f"sqlite:///{tmp / 'study.db'}", "--study-name", "shared", "--seed", str(worker),
+                "--eval-episodes", "1", "--no-optim-plots", "-f", str(tmp / "optimize"),
+                "--env-kwargs", "max_episode_steps:50", "-params", "learning_starts:90", "buffer_size:1000",
+            )
+        no_demos_conf = tmp / "no_demos.yml"
+        no_demos_conf.write_text(yaml.safe_dump({ENV_ID: {"n_timesteps": 100, "policy": "MlpPolicy"}}))
+        runs.start_train("error/algo", "--algo", "slgial", "-f", str(tmp / "errors"))
+        runs.start("error/enjoy_algo", str(ROOT / "enjoy.py"), "--algo", "slgial", "--env", ENV_ID, "-f", str(logs))
+        runs.start_train("error/demonstrations", "--algo", "slgail", "-f", str(tmp / "errors"),
+                         "-params", "demonstrations:'no/such/demos'")
+        runs.start_train("error/no_demonstrations", "--algo", "sac_gail", "-f", str(tmp / "errors"),
+                         "-conf", str(no_demos_conf))
+        runs.start_train("error/hyperparameter", "--algo", "recurrent_sac", "-f", str(tmp / "errors"),
+                         "-params", "qf_learnig_rate:0.1")
+        # Wave 2: the adversarial trainings, once the demonstrations exist.
+        runs.ok("demos")
+        for algo in GAIL:
+            runs.start_train(f"train/{algo}", *train_args(algo))
+        # Wave 3: enjoy every trained agent; continue one.
+        for algo in ALGOS:
+            runs.ok(f"train/{algo}")
+            runs.start("enjoy/" + algo, str(ROOT / "enjoy.py"), "--algo", algo, "--env", ENV_ID, "-f", str(logs),
+                       "--exp-id", "1", "--no-render", "-n", "60", "--env-kwargs", "max_episode_steps:50")
+        runs.start_train("continue/slgail", *train_args("slgail"), "-i", str(run_folder(logs, "slgail") / f"{ENV_ID}.zip"))
+        yield runs
+    finally:
+        runs.kill_all()
+
+
+def load(algo: str, folder: Path):
+    """The saved model, loaded as enjoy.py loads it (one-slot replay buffer)."""
+    from sb3_slgail.zoo import register, replay_free_algorithms
+
+    register()
+    return replay_free_algorithms()[algo].load(str(folder / f"{ENV_ID}.zip"), device="cpu")
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_train_leaves_the_zoo_layout(zoo: Runs, algo: str) -> None:
+    zoo.ok(f"train/{algo}")
+    folder = run_folder(zoo.logs, algo)
+    for path in (f"{ENV_ID}.zip", f"{ENV_ID}/config.yml", f"{ENV_ID}/args.yml", f"{ENV_ID}/vecnormalize.pkl",
+                 "evaluations.npz"):
+        assert (folder / path).is_file(), f"{algo}: {path} missing in {folder}"
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_enjoy_runs_an_episode(zoo: Runs, algo: str) -> None:
+    out = zoo.ok(f"enjoy/{algo}").stdout
+    assert "Episode Length 50" in out and "Loading running average" in out, out[-2000:]
+
+
+def test_yaml_and_params_reach_the_constructor(zoo: Runs) -> None:
+    zoo.ok("train/recurrent_sac")
+    zoo.ok("train/slgail")
+    recurrent = load("recurrent_sac", run_folder(zoo.logs, "recurrent_sac"))
+    assert recurrent.critic.optimizer.param_groups[0]["lr"] == pytest.approx(0.002)  # -params
+    assert recurrent.actor.optimizer.param_groups[0]["lr"] == pytest.approx(3e-4)  # YAML (Table A2)
+    assert recurrent.ent_coef_optimizer.param_groups[0]["lr"] == pytest.approx(3e-4)
+    assert (recurrent.actor.lstm.hidden_size, recurrent.actor.lstm.num_layers) == (128, 1)
+    assert (recurrent.gamma, recurrent.tau, recurrent.sequence_length) == (0.98, 0.005, 8)
+
+    slgail = load("slgail", run_folder(zoo.logs, "slgail"))
+    assert slgail.critic.optimizer.param_groups[0]["lr"] == pytest.approx(3e-3)  # YAML (Table A2)
+    assert slgail.adversarial.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3)
+    assert slgail.actor.lstm.hidden_size == 8  # -params policy_kwargs
+    assert slgail.ent_coef_lr_schedule(1.0) == pytest.approx(5e-4)  # 'lin_5e-4'
+    assert slgail.ent_coef_lr_schedule(0.5) == pytest.approx(2.5e-4)
+
+    config = yaml.load((run_folder(zoo.logs, "slgail") / ENV_ID / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
+    assert config["env_kwargs"] == {"reward": "negative_distance", "max_episode_steps": 100, "random_reference_phase": True,
+                          "start_near_reference": True, "initial_noise": 0.05}  # YAML, one key from --env-kwargs
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_enjoy_loads_without_a_replay_buffer(zoo: Runs, algo: str) -> None:
+    zoo.ok(f"train/{algo}")
+    assert load(algo, run_folder(zoo.logs, algo)).replay_buffer.buffer_size == 1
+
+
+def test_trained_agent_continues(zoo: Runs) -> None:
+    out = zoo.ok("continue/slgail").stdout
+    assert "Loading pretrained agent" in out and "Loading saved VecNormalize stats" in out
+    first, second = run_folder(zoo.logs, "slgail", 1), run_folder(zoo.logs, "slgail", 2)
+    assert (second / f"{ENV_ID}.zip").is_file()
+    counts = [pickle.loads((f / ENV_ID / "vecnormalize.pkl").read_bytes()).obs_rms.count for f in (first, second)]
+    assert counts[1] > counts[0] + 100  # the normalisation statistics went on from the first run's
+
+
+def test_optimize_workers_share_one_study(zoo: Runs) -> None:
+    import optuna
+
+    for worker in (1, 2):
+        zoo.ok(f"optimize/{worker}")
+    study = optuna.load_study(study_name="shared", storage=f"sqlite:///{zoo.tmp / 'study.db'}")
+    complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    # each worker ran one trial (--n-trials 1): two trials in the study means one from each
+    assert len(complete) == 2, study.trials
+    assert {"qf_learning_rate", "sequence_length", "lstm_hidden_size"} <= set(complete[0].params)
+
+
+@pytest.mark.parametrize(
+    "name, expected",
+    [
+        ("error/algo", "invalid choice: 'slgial'"),
+        ("error/enjoy_algo", "invalid choice: 'slgial'"),
+        ("error/demonstrations", "demonstrations folder 'no/such/demos' for slgail"),
+        ("error/no_demonstrations", "sac_gail on PhantomOmniTracking-v0 needs a demonstrations folder"),
+        ("error/hyperparameter", "unknown hyperparameter 'qf_learnig_rate' for recurrent_sac"),
+    ],
+)
+def test_errors_name_the_culprit(zoo: Runs, name: str, expected: str) -> None:
+    result = zoo.result(name)
+    assert result.returncode != 0
+    assert expected in result.stderr, result.stderr[-3000:]
+    assert "Traceback" not in result.stderr
+    assert not (zoo.tmp / "errors").exists()  # failed before the zoo made a run folder
