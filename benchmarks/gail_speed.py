@@ -70,7 +70,8 @@ def main() -> None:
     medians = {name: float(np.median(r)) for name, r in rates.items()}
     ratios = {gail: medians[gail] / medians[base] for base, gail in pairs}
     lines = ["# Cost of the adversarial part", "", f"Command: `python benchmarks/gail_speed.py --rounds {args.rounds} --steps {args.steps}`",
-             "", "Env steps/s (one gradient step per env step, batch 256), median over rounds, measured alternately.", "",
+             "", "Env steps/s (one gradient step per env step, batch 256), median over rounds, measured alternately.",
+             f"Load average at the end of the run: {', '.join(f'{v:.1f}' for v in os.getloadavg())} on {os.cpu_count()} CPUs.", "",
              "| algorithm | env steps/s | baseline | ratio | target |", "|---|---|---|---|---|"]
     for base, gail in pairs:
         lines.append(f"| {base} | {medians[base]:.1f} | – | – | – |")
