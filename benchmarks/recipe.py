@@ -238,6 +238,15 @@ def report() -> None:
         seeds_s = f"{len(runs)}" + ("" if complete == len(runs) else f" ({complete} complete)")
         cells = [f"{v:.1f}" for v in (*aae, *rmse)] + [f"{v:.2f}" for v in aat]
         lines.append(f"| {algo} | {name} | {budget} | {seeds_s} | " + " | ".join(cells) + f" | {denv_s} | {wall:.0f} |")
+    lines += ["", "## Learning curves (DFENV AAE X / Y / Z in mm, median over the seeds that reached each step)", ""]
+    for (algo, name), runs in sorted(groups.items()):
+        steps_seen = sorted({p["step"] for r in runs for p in r["curve"]})
+        cells = []
+        for step in steps_seen:
+            at = [p["aae"] for r in runs for p in r["curve"] if p["step"] == step]
+            med = np.median(at, axis=0) * 1e3
+            cells.append(f"{step // 1000}k: {med[0]:.1f} / {med[1]:.1f} / {med[2]:.1f} (n={len(at)})")
+        lines.append(f"- {algo}/{name}: " + "; ".join(cells))
     (RESULTS / "summary.md").write_text("\n".join(lines) + "\n")
 
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.5), sharex=True)
@@ -249,7 +258,7 @@ def report() -> None:
                 continue
             steps = curves[0][0][:n]
             med = np.median([c[1][:n] for c in curves], axis=0)
-            ax.plot(steps, med, label=f"{algo}/{name}")
+            ax.plot(steps, med, marker="o", label=f"{algo}/{name}")
     for k, ax in enumerate(axes):
         ax.set_title(f"AAE {'XYZ'[k]} (DFENV, median over seeds)")
         ax.set_xlabel("training steps")
