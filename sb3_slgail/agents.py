@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
+
 __all__ = ["ALGORITHM_PATHS", "LoadedAgent", "load_agent", "algorithm_class"]
 
 ALGORITHM_PATHS: dict[str, str] = {
@@ -59,7 +61,11 @@ class LoadedAgent:
 
 
 def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTracking-v0", best: bool = False) -> LoadedAgent:
-    """Load an agent from a spec (see module docstring); raises ``ValueError`` naming a bad file."""
+    """Load an agent from a spec (see module docstring).
+
+    :raises ValueError: a bad spec; :class:`~sb3_slgail.files.BadFileError` (a ``ValueError``) naming a
+        missing, corrupt or mismatched model zip or ``vecnormalize.pkl`` and its problem
+    """
     if spec == "computed_torque":
         from phantom_omni.controllers import ComputedTorqueController
 
@@ -79,13 +85,25 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
     else:
         run_dir, zip_path = path.parent, path
     if not zip_path.exists():
-        raise ValueError(f"model file {zip_path} does not exist")
+        raise BadFileError(f"model file {zip_path} does not exist")
     try:
-        model = cls.load(str(zip_path), device="cpu", custom_objects={"buffer_size": 1})
-    except Exception as exc:  # SB3 raises many kinds on a bad zip; name the file
-        raise ValueError(f"cannot load {algo} model from {zip_path}: {type(exc).__name__}: {exc}") from exc
+        model = load_model(cls, zip_path, device="cpu", custom_objects={"buffer_size": 1})
+    except BadFileError as exc:
+        raise BadFileError(f"cannot load {algo} model from {exc}") from exc
     vecnorm = next((p for p in (run_dir / env_id / "vecnormalize.pkl", run_dir / "vecnormalize.pkl") if p.exists()), None)
+    if vecnorm is not None:
+        _check_vecnormalize(vecnorm, model)
     return LoadedAgent(model, label or algo, env_kwargs, vecnorm, source=str(zip_path))
+
+
+def _check_vecnormalize(path: Path, model: Any) -> None:
+    """The statistics must be readable and fit the model's observations (BadFileError naming the file)."""
+    statistics = read_vecnormalize(path)
+    if statistics.observation_space != model.observation_space:
+        raise BadFileError(
+            f"{path}: VecNormalize statistics of another env (observation space {statistics.observation_space}, "
+            f"the model's {model.observation_space})"
+        )
 
 
 def _zoo_env_kwargs(config_path: Path) -> dict[str, Any]:

@@ -1,8 +1,10 @@
 """Loading agents by spec: zips, zoo run folders, the controller, and clear errors for bad files."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3 import SAC
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from phantom_omni.controllers import ComputedTorqueController
 from sb3_slgail.agents import algorithm_class, load_agent
@@ -33,7 +35,7 @@ def test_zoo_run_folder_reads_env_kwargs_and_vecnormalize(tmp_path, tiny_sac_zip
     run = tmp_path / "sac" / f"{ENV}_1"
     (run / ENV).mkdir(parents=True)
     (run / f"{ENV}.zip").write_bytes(tiny_sac_zip.read_bytes())
-    (run / ENV / "vecnormalize.pkl").write_bytes(b"")
+    VecNormalize(DummyVecEnv([lambda: gym.make(ENV)])).save(str(run / ENV / "vecnormalize.pkl"))
     (run / ENV / "config.yml").write_text(
         "!!python/object/apply:collections.OrderedDict\n"
         "- - - env_kwargs\n    - observation_scale: physical\n  - - gamma\n    - 0.98\n"
