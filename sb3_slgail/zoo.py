@@ -14,7 +14,19 @@ with these extensions (rl_zoo3 2.2.1 lacks them):
 * ``--optimize --storage URL`` first creates the Optuna tables (:func:`prepare_storage`), so workers
   started together on a fresh database do not race on its schema;
 * ``enjoy`` loads every off-policy algorithm with a one-slot replay buffer (rl_zoo3 does so only for
-  its own names).
+  its own names);
+* ``--save-freq`` checkpoints are written by :class:`~sb3_slgail.callbacks.AtomicCheckpointCallback`:
+  model, replay buffer and VecNormalize statistics together, atomically (a kill at any moment leaves
+  the previous checkpoint whole), the replay buffer of the newest checkpoint only;
+* ``-i logs/<algo>/<env>_<n>/rl_model_<N>_steps.zip`` *resumes* that run: the checkpoint's model,
+  replay buffer and VecNormalize statistics, the step counter continued (``reset_num_timesteps=False``)
+  up to the run's ``n_timesteps`` (``-n``) in all, so learning-rate schedules go on where they were.
+  ``-i`` with any other zip continues training as the zoo does (``n_timesteps`` more steps, counter
+  restarted, ``replay_buffer.pkl`` of its folder if there is one). The new run gets a new folder;
+* the final model, ``replay_buffer.pkl`` and ``vecnormalize.pkl`` are written atomically too, and a
+  missing ``-i`` file, a corrupt or mismatched model, replay buffer or statistics file
+  (:class:`~sb3_slgail.files.BadFileError`) or a NaN/inf in training
+  (:class:`~sb3_slgail.common.divergence.TrainingDivergedError`) ends the command with one line naming it.
 
 The ``env_kwargs`` a run used are written to its ``args.yml`` (which enjoy.py reads) and ``config.yml``.
 """
@@ -24,6 +36,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import inspect
+import os
 import sys
 import time
 from collections import OrderedDict
@@ -39,9 +52,14 @@ from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
 from rl_zoo3.utils import ALGOS, get_class_by_name
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_slgail.agents import ALGORITHM_PATHS, algorithm_class
+from sb3_slgail.callbacks.checkpoint_callback import AtomicCheckpointCallback
+from sb3_slgail.checkpoints import Checkpoint, restore_replay_buffer
+from sb3_slgail.common.divergence import TrainingDivergedError
 from sb3_slgail.demonstrations import DemonstrationError
+from sb3_slgail.files import BadFileError, atomic_write, load_model, load_replay_buffer, load_vecnormalize
 from sb3_slgail.slgail.imitation_mixin import AdversarialImitationMixin
 
 __all__ = [
@@ -227,6 +245,8 @@ class ZooExperimentManager(ExperimentManager):
         super().__init__(*args, config=config, **kwargs)
         if config is None:
             self.config = default_config(self.algo, self.env_name.gym_id, zoo_default=self.config)
+        self.checkpoint = Checkpoint.from_model_path(self.trained_agent) if self.continue_training else None
+        """The checkpoint ``-i`` resumes (``None``: not resuming a checkpoint)."""
 
     def read_hyperparameters(self) -> Tuple[Dict[str, Any], Dict[str, Any]]:
         hyperparams, saved_hyperparams = super().read_hyperparameters()
@@ -292,6 +312,94 @@ class ZooExperimentManager(ExperimentManager):
         return processed
 
 
+    # -------------------------------------------------------------------------------------- checkpoints, resume
+
+    def create_callbacks(self) -> None:
+        """rl_zoo3's callbacks, with :class:`AtomicCheckpointCallback` instead of SB3's CheckpointCallback."""
+        save_freq = self.save_freq
+        with _swapped(self, "save_freq", -1):
+            super().create_callbacks()
+        if save_freq > 0:
+            self.save_freq = max(save_freq // self.n_envs, 1)  # per env.step() call, as rl_zoo3 counts
+            self.callbacks.append(
+                AtomicCheckpointCallback(
+                    save_freq=self.save_freq, save_path=self.save_path, name_prefix="rl_model",
+                    save_replay_buffer=True, save_vecnormalize=True, keep_replay_buffers=1, verbose=1,
+                )
+            )
+
+    def _statistics_to_load(self) -> Optional[Path]:
+        """The VecNormalize file ``-i`` brings: the checkpoint's, else the zoo's ``<folder>/<env>/vecnormalize.pkl``."""
+        if self.checkpoint is not None and self.checkpoint.vecnormalize.exists():
+            return self.checkpoint.vecnormalize
+        zoo_path = Path(os.path.dirname(self.trained_agent)) / self.env_name / "vecnormalize.pkl"
+        return zoo_path if self.trained_agent and zoo_path.exists() else None
+
+    def _maybe_normalize(self, env: VecEnv, eval_env: bool) -> VecEnv:
+        path = self._statistics_to_load()
+        if path is None:
+            return super()._maybe_normalize(env, eval_env)
+        print("Loading saved VecNormalize stats")
+        env = load_vecnormalize(path, env)
+        if eval_env:  # as rl_zoo3: evaluate with frozen statistics and raw rewards
+            env.training = False
+            env.norm_reward = False
+        return env
+
+    def _load_pretrained_agent(self, hyperparams: Dict[str, Any], env: VecEnv) -> BaseAlgorithm:
+        """rl_zoo3's loading (the YAML's hyperparameters but not the policy), with checked files; for a
+        checkpoint, its own replay buffer."""
+        print("Loading pretrained agent")
+        kwargs = {key: value for key, value in hyperparams.items() if key not in ("policy", "policy_kwargs")}
+        model = load_model(
+            ALGOS[self.algo], self.trained_agent, env=env, seed=self.seed, tensorboard_log=self.tensorboard_log,
+            verbose=self.verbose, device=self.device, **kwargs,
+        )
+        if self.checkpoint is not None:
+            restore_replay_buffer(model, self.checkpoint, truncate_last_traj=self.truncate_last_trajectory)
+            size = model.replay_buffer.size() if getattr(model, "replay_buffer", None) is not None else 0
+            print(f"Resuming checkpoint {self.trained_agent} at step {model.num_timesteps} "
+                  f"({size} replay transitions); training to step {self.n_timesteps}")
+            return model
+        buffer = Path(os.path.dirname(self.trained_agent)) / "replay_buffer.pkl"
+        if buffer.exists():
+            print("Loading replay buffer")
+            load_replay_buffer(model, buffer, truncate_last_traj=self.truncate_last_trajectory)  # type: ignore[arg-type]
+        return model
+
+    def learn(self, model: BaseAlgorithm) -> None:
+        """rl_zoo3's ``learn``; resuming a checkpoint, only the steps left, with the step counter continued."""
+        if self.checkpoint is None:
+            return super().learn(model)
+        with _swapped(self, "n_timesteps", max(self.n_timesteps - model.num_timesteps, 0)):
+            super().learn(_CounterContinued(model))  # type: ignore[arg-type]
+
+    def save_trained_model(self, model: BaseAlgorithm) -> None:
+        """rl_zoo3's final save (model, optional replay buffer, VecNormalize statistics), each file atomically."""
+        print(f"Saving to {self.save_path}")
+        atomic_write(Path(self.save_path) / f"{self.env_name}.zip", model.save)
+        if hasattr(model, "save_replay_buffer") and self.save_replay_buffer:
+            print("Saving replay buffer")
+            atomic_write(Path(self.save_path) / "replay_buffer.pkl", model.save_replay_buffer)
+        if self.normalize:
+            vec_normalize = model.get_vec_normalize_env()
+            assert vec_normalize is not None
+            atomic_write(Path(self.params_path) / "vecnormalize.pkl", lambda path: vec_normalize.save(str(path)))
+
+
+class _CounterContinued:
+    """``model`` for rl_zoo3's ``learn``, whose ``learn`` keeps the step counter (rl_zoo3 restarts it)."""
+
+    def __init__(self, model: BaseAlgorithm):
+        self._model = model
+
+    def learn(self, total_timesteps: int, **kwargs: Any) -> BaseAlgorithm:
+        return self._model.learn(total_timesteps, reset_num_timesteps=False, **kwargs)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._model, name)
+
+
 # ------------------------------------------------------------------------------------------ entry points
 
 
@@ -305,8 +413,8 @@ class ReplayFreeLoader:
         self.algorithm = algorithm
 
     def load(self, path: str, **kwargs: Any) -> OffPolicyAlgorithm:
-        """``algorithm.load(path, buffer_size=1, **kwargs)``."""
-        return self.algorithm.load(path, **{"buffer_size": 1, **kwargs})
+        """``algorithm.load(path, buffer_size=1, **kwargs)``, the file checked (:func:`sb3_slgail.files.load_model`)."""
+        return load_model(self.algorithm, path, **{"buffer_size": 1, **kwargs})  # type: ignore[return-value]
 
 
 def replay_free_algorithms() -> Dict[str, Any]:
@@ -351,6 +459,16 @@ def prepare_storage(url: str, attempts: int = 5) -> None:
             time.sleep(0.2 * attempt)
 
 
+def _check_trained_agent(argv: Sequence[str]) -> None:
+    """``-i`` must name an existing ``.zip`` (rl_zoo3 asserts it, with a traceback that names no file)."""
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("-i", "--trained-agent", default="")
+    known, _ = parser.parse_known_args(argv)
+    path = known.trained_agent
+    if path and not (path.endswith(".zip") and os.path.isfile(path)):
+        raise BadFileError(f"{path}: --trained-agent must be an existing .zip model file")
+
+
 def _sweep_storage(argv: Sequence[str]) -> Optional[str]:
     """The ``--storage`` of an ``--optimize`` command line, else ``None``."""
     parser = argparse.ArgumentParser(add_help=False)
@@ -365,7 +483,7 @@ def train(argv: Optional[Sequence[str]] = None) -> None:
 
     :param argv: command-line arguments (default: ``sys.argv[1:]``), exactly the zoo's
     :raises SystemExit: with the message of a configuration error (unknown hyperparameter, missing
-        demonstrations) instead of a traceback
+        demonstrations), a bad file or a diverged training instead of a traceback
     """
     import rl_zoo3.train
 
@@ -375,11 +493,12 @@ def train(argv: Optional[Sequence[str]] = None) -> None:
     if storage is not None:
         prepare_storage(storage)
     try:
+        _check_trained_agent(argv[1:])
         with _swapped(sys, "argv", argv), _swapped(
             rl_zoo3.train, "ExperimentManager", ZooExperimentManager
         ):
             rl_zoo3.train.train()
-    except (ZooConfigError, DemonstrationError) as exc:
+    except (ZooConfigError, DemonstrationError, BadFileError, TrainingDivergedError) as exc:
         raise SystemExit(f"error: {exc}") from exc
 
 
@@ -387,9 +506,13 @@ def enjoy(argv: Optional[Sequence[str]] = None) -> None:
     """rl_zoo3's ``enjoy.py`` with our algorithms and envs; off-policy agents load without a replay buffer.
 
     :param argv: command-line arguments (default: ``sys.argv[1:]``), exactly the zoo's
+    :raises SystemExit: with the message of a bad model file instead of a traceback
     """
     import rl_zoo3.enjoy
 
     register()
-    with _swapped(sys, "argv", _argv("enjoy.py", argv)), _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()):
-        rl_zoo3.enjoy.enjoy()
+    try:
+        with _swapped(sys, "argv", _argv("enjoy.py", argv)), _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()):
+            rl_zoo3.enjoy.enjoy()
+    except BadFileError as exc:
+        raise SystemExit(f"error: {exc}") from exc

@@ -32,10 +32,12 @@ class SequenceReplayBuffer(ReplayBuffer):
     scaled to [-1, 1].
 
     Memory is linear in ``buffer_size``, all preallocated (the state array on the first ``add`` that
-    carries a state, when its shape is known). Bytes per stored step with float32 observations:
-    ``8 * obs_dim + 4 * action_dim + 13`` (obs, next obs, action, reward, done, timeout, episode start)
-    plus ``4 * k * n_layers * hidden_size`` for the state (k = 2 for the actor's ``(h, c)``, 4 with a
-    recurrent critic): 1 KiB per step for one 128-unit LSTM layer, so 1 GiB for a 1e6-step buffer.
+    carries a state, when its shape is known) and touched as it fills (:meth:`expected_nbytes`). Bytes
+    per stored step with float32 observations: ``8 * obs_dim + 4 * action_dim + 13`` (obs, next obs,
+    action, reward, done, timeout, episode start) plus ``4 * k * n_layers * hidden_size`` for the state
+    (k = 2 for the actor's ``(h, c)``, 4 with a recurrent critic): 1 KiB per step for one 128-unit LSTM
+    layer, so 1 GiB for a 1e6-step buffer. Sampling allocates only per batch; ``save_replay_buffer``
+    pickles the arrays without copying them (measured: ``benchmarks/results/buffer_memory.md``).
 
     :param buffer_size: Max number of transitions in the buffer (over all envs)
     :param observation_space: Observation space (``Box``)
@@ -91,6 +93,16 @@ class SequenceReplayBuffer(ReplayBuffer):
         self.hidden_states = None
         # Without an explicit flag, a step starts an episode when the previous one was done.
         self._previous_dones = np.ones(self.n_envs, dtype=bool)
+
+    @staticmethod
+    def expected_nbytes(buffer_size: int, obs_dim: int, action_dim: int, state_floats: int = 0, n_envs: int = 1) -> int:
+        """Bytes of the buffer's arrays once full (float32 observations and actions, as SB3 stores a ``Box``).
+
+        ``rows * n_envs * (8 obs_dim + 4 action_dim + 13 + 4 state_floats)`` with ``rows = buffer_size // n_envs``
+        and ``state_floats = k * n_layers * hidden_size`` per stored state (0 without stored states).
+        """
+        rows = max(buffer_size // n_envs, 1)
+        return rows * n_envs * (8 * obs_dim + 4 * action_dim + 13 + 4 * state_floats)
 
     def add(
         self,

@@ -13,8 +13,10 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from stable_baselines3.common.utils import get_schedule_fn, polyak_update, update_learning_rate
 from stable_baselines3.sac import SAC
 
+from sb3_slgail.common.divergence import DivergenceGuardMixin
 from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, SequenceReplayBufferSamples
 from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
+from sb3_slgail.files import CheckedFilesMixin
 from sb3_slgail.recurrent_sac.policies import LstmActor, LstmCritic, MlpLstmPolicy, SequenceCritic
 
 SelfRecurrentSAC = TypeVar("SelfRecurrentSAC", bound="RecurrentSAC")
@@ -62,7 +64,7 @@ def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
     return (values * mask).sum() / mask.sum().clamp(min=1.0)
 
 
-class RecurrentSAC(SAC):
+class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
     """
     Soft Actor-Critic (Haarnoja et al. 2018, arXiv:1812.05905) with an LSTM actor: SAC-LSTM, the paper's
     Algorithm 1 (SPEC §4). SB3's SAC, trained on windows of ``sequence_length`` contiguous steps of one
@@ -84,6 +86,11 @@ class RecurrentSAC(SAC):
 
     Subclasses that change what a batch holds (e.g. rewards relabelled at sample time) override
     :meth:`_sample_replay`, through which every replay sample passes.
+
+    Training stops with a ``TrainingDivergedError`` at the first NaN/inf in an action, observation or
+    reward (before it is stored) or in a loss or α (before its optimizer step), naming the step and the
+    quantity (:class:`~sb3_slgail.common.divergence.DivergenceGuardMixin`). ``load`` and
+    ``load_replay_buffer`` name a bad file and what is wrong with it (:mod:`sb3_slgail.files`).
 
     :param policy: The policy model to use (``"MlpLstmPolicy"`` or a subclass of ``MlpLstmPolicy``)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -380,7 +387,9 @@ class RecurrentSAC(SAC):
             records["ent_coef"] = self.ent_coef_tensor.item()
             return self.ent_coef_tensor
         ent_coef = th.exp(self.log_ent_coef.detach())
+        self._check_tensor("entropy coefficient", ent_coef)
         ent_coef_loss = -(self.log_ent_coef * masked_mean(log_prob + self.target_entropy, mask)).sum()
+        self._check_tensor("entropy coefficient loss", ent_coef_loss)
         self.ent_coef_optimizer.zero_grad()
         ent_coef_loss.backward()
         self.ent_coef_optimizer.step()
@@ -410,6 +419,7 @@ class RecurrentSAC(SAC):
         current_q_values = self.critic(batch.observations, batch.actions, critic_states)
         squared_errors = ((current_q_values - target_q_values.unsqueeze(-1)) ** 2).sum(dim=-1)
         critic_loss = 0.5 * masked_mean(squared_errors, batch.mask)
+        self._check_tensor("critic loss", critic_loss)
         self.critic.optimizer.zero_grad()
         critic_loss.backward()
         self.critic.optimizer.step()
@@ -428,6 +438,7 @@ class RecurrentSAC(SAC):
         with frozen(critic_parameters):
             min_q_pi = self.critic(batch.observations, actions_pi, critic_states).min(dim=-1).values
         actor_loss = masked_mean(ent_coef * log_prob - min_q_pi, batch.mask)
+        self._check_tensor("actor loss", actor_loss)
         self.actor.optimizer.zero_grad()
         actor_loss.backward()
         self.actor.optimizer.step()

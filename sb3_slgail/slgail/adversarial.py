@@ -58,6 +58,8 @@ class AdversarialReward:
         VecNormalize's ``normalize_obs``, so expert and generator are normalised alike), or ``None``
     :param device: torch device
     :param seed: seed of the expert-batch sampler
+
+    ``check_loss(name, loss)``, if set (the algorithm sets it), sees the loss before each optimizer step.
     """
 
     def __init__(
@@ -87,6 +89,7 @@ class AdversarialReward:
         self.device = th.device(device)
         self.rng = np.random.default_rng(seed)
         self.expert = expert
+        self.check_loss: Callable[[str, th.Tensor], None] | None = None
 
     # ---------------------------------------------------------------- forward passes
     def logits(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
@@ -127,6 +130,8 @@ class AdversarialReward:
             penalty = self._gradient_penalty(expert, generator)
             loss = loss + self.gradient_penalty * penalty
             stats["disc/grad_penalty"] = float(penalty.detach())
+        if self.check_loss is not None:
+            self.check_loss("discriminator loss", loss)
         self.optimizer.zero_grad()
         loss.backward()
         self.optimizer.step()

@@ -10,7 +10,9 @@ import numpy as np
 import torch as th
 from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
 
+from sb3_slgail.common.divergence import DivergenceGuardMixin
 from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
+from sb3_slgail.files import CheckedFilesMixin
 from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch, RewardRelabellingMixin
 
 __all__ = ["AdversarialImitationMixin", "DEFAULT_REWARD_NET_KWARGS"]
@@ -19,7 +21,7 @@ DEFAULT_REWARD_NET_KWARGS: dict[str, Any] = {"hid_sizes": (256,)}
 """The paper's discriminator: one fully connected hidden layer, then the output (§3.3)."""
 
 
-class AdversarialImitationMixin:
+class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
     """Mixin placed before an SB3 off-policy algorithm class (``class SACGAIL(AdversarialImitationMixin, SAC)``).
 
     It adds the discriminator (:class:`~sb3_slgail.slgail.adversarial.AdversarialReward`), trains it
@@ -27,7 +29,9 @@ class AdversarialImitationMixin:
     ``disc_batch_size`` expert vs replay transitions, and relabels every sampled batch's rewards with
     it (the buffer must mix in :class:`RewardRelabellingMixin`). The discriminator and its optimiser
     are saved with the model; a demonstration *path* is saved too and re-read on ``load``, a sequence
-    of trajectories is not (pass ``demonstrations=`` to ``load`` to resume training).
+    of trajectories is not (pass ``demonstrations=`` to ``load`` to resume training). A replay buffer
+    loaded with ``load_replay_buffer`` is relabelled like the one it replaces. The discriminator's loss
+    and rewards are checked for NaN/inf like the generator's values (``TrainingDivergedError``).
     """
 
     default_replay_buffer_class: type
@@ -93,6 +97,7 @@ class AdversarialImitationMixin:
             normalize_obs=self._normalize_expert_obs, device=self.device, seed=self.seed,
         )
         self.replay_buffer.relabel = self._relabel
+        self.adversarial.check_loss = self._check_tensor
 
     def _load_expert(self) -> None:
         """Read and validate the demonstrations against the env's spaces (clear errors, before training)."""
@@ -124,6 +129,7 @@ class AdversarialImitationMixin:
     def _relabel(self, batch: Any) -> Any:
         """The sampled batch with rewards from the current discriminator (the env reward is discarded)."""
         rewards = self.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
+        self._check_tensor("discriminator reward", rewards)
         return batch._replace(rewards=rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype))
 
     def _generator_batch(self, n: int) -> ExpertBatch:
@@ -156,6 +162,11 @@ class AdversarialImitationMixin:
         super().train(gradient_steps, batch_size)  # type: ignore[misc]
 
     # ---------------------------------------------------------------- persistence
+    def load_replay_buffer(self, *args: Any, **kwargs: Any) -> None:
+        """Load a replay buffer (checked, see :mod:`sb3_slgail.files`) and relabel its samples too."""
+        super().load_replay_buffer(*args, **kwargs)  # type: ignore[misc]
+        self.replay_buffer.relabel = self._relabel
+
     def _excluded_save_params(self) -> list[str]:
         excluded = super()._excluded_save_params() + ["adversarial"]  # type: ignore[misc]
         if not isinstance(self.demonstrations, str):
