@@ -524,3 +524,147 @@ def test_sequence_buffer_arrays_take_the_documented_bytes():
     total = sum(array.nbytes for array in arrays)
     assert total == SequenceReplayBuffer.expected_nbytes(1000, 24, 3, state_floats=2 * 16, n_envs=2)
     assert total == 1000 * (8 * 24 + 4 * 3 + 13 + 4 * 32)
+
+
+# ------------------------------------------------------------------------------------------ SIGKILL and resume (subprocesses)
+
+ZOO_SMALL = ["learning_starts:50", "buffer_size:2000", "batch_size:32"]
+BLOCKING_DRIVER = """
+import os, sys, time
+replace = os.replace
+def blocking_replace(src, dst):
+    if os.fspath(dst).endswith(os.environ["BLOCK_REPLACE_OF"]):
+        time.sleep(600)  # killed here: the temporary file is written, not yet renamed into place
+    return replace(src, dst)
+os.replace = blocking_replace
+from sb3_slgail.zoo import train
+train(sys.argv[1:])
+"""
+
+
+class Run:
+    """A training command in a subprocess, its output in files (no pipe to fill up)."""
+
+    def __init__(self, folder: Path, name: str, command: List[str], extra_env: Dict[str, str] | None = None):
+        self.name, self.out, self.err = name, folder / f"{name}.out", folder / f"{name}.err"
+        with open(self.out, "w") as out, open(self.err, "w") as err:
+            self.process = subprocess.Popen([sys.executable, *command], cwd=folder, stdout=out, stderr=err,
+                                            env={**os.environ, "OMP_NUM_THREADS": "1", **(extra_env or {})})
+
+    def output(self) -> str:
+        return self.out.read_text() + self.err.read_text()
+
+    def kill_when(self, condition: Callable[[], bool], timeout: float = 240) -> None:
+        deadline = time.monotonic() + timeout
+        while not condition():
+            assert self.process.poll() is None, f"{self.name} ended before it could be killed:\n{self.output()[-3000:]}"
+            assert time.monotonic() < deadline, f"{self.name}: timed out\n{self.output()[-3000:]}"
+            time.sleep(0.01)
+        self.process.send_signal(signal.SIGKILL)
+        assert self.process.wait(timeout=30) == -signal.SIGKILL
+
+    def finish(self, timeout: float = 240) -> str:
+        try:
+            code = self.process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            raise
+        assert code == 0, f"{self.name} failed:\n{self.output()[-4000:]}"
+        return self.output()
+
+
+def _train_args(algo: str, logs: Path, n: int, *extra: str, params: List[str] = ()) -> List[str]:
+    return ["--algo", algo, "--env", PLANT, "--num-threads", "1", "-n", str(n), "-f", str(logs), "--save-freq", "100",
+            "--eval-freq", "-1", "--env-kwargs", "max_episode_steps:100", *extra, "-params", *ZOO_SMALL, *params]
+
+
+@pytest.fixture(scope="module")
+def killed_runs(tmp_path_factory):
+    """Two trainings SIGKILLed and resumed with ``-i``, side by side (the machine is shared):
+
+    * ``slgail``: killed mid-run once ``rl_model_200_steps.zip`` exists; resumed from the latest checkpoint;
+    * ``sac``: killed while writing its second checkpoint (its ``os.replace`` of ``rl_model_200_steps.zip``
+      blocks, the temporary file written); resumed from ``rl_model_100_steps.zip``.
+    """
+    from phantom_omni.controllers import ComputedTorqueController
+
+    folder = tmp_path_factory.mktemp("killed")
+    demos = save_demonstrations(
+        collect_demonstrations(ComputedTorqueController(), PLANT, n_episodes=1, env_kwargs={"max_episode_steps": 100}),
+        folder / "demos",
+    )
+    slgail_params = ["sequence_length:8", "disc_batch_size:32", "policy_kwargs:dict(net_arch=[16],lstm_hidden_size=8)",
+                     f"demonstrations:'{demos}'"]
+    train = str(ROOT / "train.py")
+    runs = {
+        "slgail": Run(folder, "slgail", [train, *_train_args("slgail", folder / "logs", 400, params=slgail_params)]),
+        "sac": Run(folder, "sac", ["-c", BLOCKING_DRIVER, *_train_args("sac", folder / "logs", 300)],
+                   {"BLOCK_REPLACE_OF": "rl_model_200_steps.zip"}),
+    }
+    slgail_run, sac_run = folder / "logs" / "slgail" / f"{PLANT}_1", folder / "logs" / "sac" / f"{PLANT}_1"
+    try:
+        runs["slgail"].kill_when(lambda: (slgail_run / "rl_model_200_steps.zip").exists())
+        runs["sac"].kill_when(lambda: any(sac_run.glob(".rl_model_200_steps.zip.*.tmp")))
+        after_kill = {"sac": sorted(os.listdir(sac_run)), "slgail": latest_checkpoint(slgail_run)}
+        resumed = {
+            "slgail": Run(folder, "slgail_resumed", [train, *_train_args(
+                "slgail", folder / "logs", 400, "-i", str(after_kill["slgail"].model), "--save-replay-buffer",
+                params=slgail_params)]),
+            "sac": Run(folder, "sac_resumed", [train, *_train_args(
+                "sac", folder / "logs", 300, "-i", str(sac_run / "rl_model_100_steps.zip"), "--save-replay-buffer")]),
+        }
+        outputs = {name: run.finish() for name, run in resumed.items()}
+        yield {"folder": folder, "after_kill": after_kill, "outputs": outputs, "demos": demos,
+               "runs": {"slgail": slgail_run, "sac": sac_run}}
+    finally:
+        for run in [*runs.values(), *locals().get("resumed", {}).values()]:
+            if run.process.poll() is None:
+                run.process.kill()
+                run.process.wait()
+
+
+def _final(algo: str, cls, folder: Path, **kwargs):
+    run = folder / "logs" / algo / f"{PLANT}_2"
+    model = load_model(cls, run / f"{PLANT}.zip", **kwargs)
+    load_replay_buffer(model, run / "replay_buffer.pkl")
+    return model
+
+
+@pytest.mark.slow
+def test_sigkill_mid_run_resumes_from_the_checkpoint(killed_runs):
+    checkpoint: Checkpoint = killed_runs["after_kill"]["slgail"]
+    steps = checkpoint.num_timesteps
+    assert steps >= 200 and checkpoint.replay_buffer.exists() and checkpoint.vecnormalize.exists()
+    out = killed_runs["outputs"]["slgail"]
+    assert f"Resuming checkpoint {checkpoint.model} at step {steps} ({steps} replay transitions); training to step 400" in out
+    assert "Loading saved VecNormalize stats" in out
+
+    final = _final("slgail", SLGAIL, killed_runs["folder"], demonstrations=killed_runs["demos"])
+    # The counter went on from the checkpoint to the run's budget; schedules' progress is over all 400 steps.
+    assert (final.num_timesteps, final._num_timesteps_at_start, final._total_timesteps) == (400, steps, 400)
+    assert final.replay_buffer.size() == 400  # the checkpoint's steps, then the resumed ones
+    saved = load_model(SLGAIL, checkpoint.model, demonstrations=killed_runs["demos"])
+    load_replay_buffer(saved, checkpoint.replay_buffer)
+    np.testing.assert_array_equal(final.replay_buffer.observations[:steps], saved.replay_buffer.observations[:steps])
+    assert final.replay_buffer.episode_starts[steps].all()  # the episode that was cut restarts
+    assert final.replay_buffer.relabel == final._relabel
+
+
+@pytest.mark.slow
+def test_sigkill_during_a_checkpoint_write_leaves_the_previous_one_intact(killed_runs):
+    run = killed_runs["runs"]["sac"]
+    names = killed_runs["after_kill"]["sac"]
+    assert "rl_model_200_steps.zip" not in names  # the interrupted checkpoint never appeared...
+    assert any(re.fullmatch(r"\.rl_model_200_steps\.zip\.\d+\.tmp", name) for name in names), names  # ...half-done
+    assert latest_checkpoint(run).num_timesteps == 100
+    previous = Checkpoint.from_model_path(run / "rl_model_100_steps.zip")
+    model = load_model(SAC, previous.model, env=load_vecnormalize(previous.vecnormalize, DummyVecEnv([lambda: gym.make(PLANT)])))
+    load_replay_buffer(model, previous.replay_buffer)
+    assert model.num_timesteps == 100 and model.replay_buffer.size() == 100
+
+    out = killed_runs["outputs"]["sac"]
+    assert f"Resuming checkpoint {previous.model} at step 100 (100 replay transitions); training to step 300" in out
+    final = _final("sac", SAC, killed_runs["folder"])
+    assert (final.num_timesteps, final._num_timesteps_at_start, final._total_timesteps) == (300, 100, 300)
+    assert final.replay_buffer.size() == 300
+    np.testing.assert_array_equal(final.replay_buffer.observations[:100], model.replay_buffer.observations[:100])
