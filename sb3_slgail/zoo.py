@@ -14,7 +14,7 @@ with these extensions (rl_zoo3 2.2.1 lacks them):
 * ``--optimize --storage URL`` first creates the Optuna tables (:func:`prepare_storage`), so workers
   started together on a fresh database do not race on its schema;
 * ``enjoy`` loads every off-policy algorithm with a one-slot replay buffer (rl_zoo3 does so only for
-  its own names);
+  its own names), and checks the model and ``vecnormalize.pkl`` files;
 * ``--save-freq`` checkpoints are written by :class:`~sb3_slgail.callbacks.AtomicCheckpointCallback`:
   model, replay buffer and VecNormalize statistics together, atomically (a kill at any moment leaves
   the previous checkpoint whole), the replay buffer of the newest checkpoint only;
@@ -506,13 +506,22 @@ def enjoy(argv: Optional[Sequence[str]] = None) -> None:
     """rl_zoo3's ``enjoy.py`` with our algorithms and envs; off-policy agents load without a replay buffer.
 
     :param argv: command-line arguments (default: ``sys.argv[1:]``), exactly the zoo's
-    :raises SystemExit: with the message of a bad model file instead of a traceback
+    :raises SystemExit: with the message of a bad model or ``vecnormalize.pkl`` file instead of a traceback
     """
     import rl_zoo3.enjoy
 
+    import rl_zoo3.utils
+
     register()
     try:
-        with _swapped(sys, "argv", _argv("enjoy.py", argv)), _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()):
+        with _swapped(sys, "argv", _argv("enjoy.py", argv)), _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()), \
+                _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics):
             rl_zoo3.enjoy.enjoy()
     except BadFileError as exc:
         raise SystemExit(f"error: {exc}") from exc
+
+
+class _CheckedStatistics:
+    """Stands in for ``VecNormalize`` in ``rl_zoo3.utils`` (which only calls its ``load``): checked loading."""
+
+    load = staticmethod(load_vecnormalize)

@@ -419,6 +419,40 @@ def test_zoo_resume_names_bad_files(tmp_path, zoo_checkpoint, case, message):
     assert out.startswith("error: ") and re.search(message, out), out
 
 
+@pytest.fixture(scope="module")
+def zoo_run(tmp_path_factory) -> Path:
+    """A finished ``train.py`` run of SAC on the plant (zoo layout, VecNormalize statistics)."""
+    from sb3_slgail.zoo import train
+
+    logs = tmp_path_factory.mktemp("zoo_run") / "logs"
+    train(["--algo", "sac", "--env", PLANT, "-n", "60", "-f", str(logs), "--eval-freq", "-1", "--num-threads", "1",
+           "--env-kwargs", "max_episode_steps:50", "-params", "buffer_size:1000", "learning_starts:50",
+           "batch_size:32", "policy_kwargs:dict(net_arch=[16])"])
+    return logs
+
+
+@pytest.mark.parametrize(
+    "case, message",
+    [
+        ("model", f"{PLANT}.zip: not a zip file, or a truncated one"),
+        ("vecnormalize", "vecnormalize.pkl: truncated or corrupt VecNormalize statistics file"),
+    ],
+)
+def test_enjoy_names_bad_files(tmp_path, zoo_run, case, message):
+    import shutil
+
+    from sb3_slgail.zoo import enjoy
+
+    logs = tmp_path / "logs"
+    shutil.copytree(zoo_run, logs)
+    run = logs / "sac" / f"{PLANT}_1"
+    bad = run / f"{PLANT}.zip" if case == "model" else run / PLANT / "vecnormalize.pkl"
+    bad.write_bytes(bad.read_bytes()[:200])
+    with pytest.raises(SystemExit) as exit_info:
+        enjoy(["--algo", "sac", "--env", PLANT, "-f", str(logs), "--exp-id", "1", "--no-render", "-n", "5"])
+    assert str(exit_info.value.code).startswith("error: ") and message in str(exit_info.value.code)
+
+
 # ------------------------------------------------------------------------------------------ divergence
 
 

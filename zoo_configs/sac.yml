@@ -5,9 +5,13 @@
 # The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
 # training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+# DivergenceCallback stops training at the first NaN/inf (observation, action, reward or loss), naming
+# the step; our own algorithms check that themselves.
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 3e5
   policy: 'MlpPolicy'
+  callback:
+    - sb3_slgail.callbacks.DivergenceCallback
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs:
     reward: negative_distance
