@@ -116,7 +116,8 @@ def main() -> None:
                 "file_bytes": fill["file_bytes"],
             })
     small, large = rows[0], rows[-1]
-    slope = (large["peak_after_fill_bytes"] - small["peak_after_fill_bytes"]) / (large["buffer_size"] - small["buffer_size"])
+    added_steps = large["buffer_size"] - small["buffer_size"]
+    slope = (large["peak_after_fill_bytes"] - small["peak_after_fill_bytes"]) / added_steps
     per_step = SequenceReplayBuffer.expected_nbytes(1, OBS_DIM, ACTION_DIM, STATES * LAYERS * HIDDEN)
 
     mib = lambda value: f"{value / 2**20:,.1f}"  # noqa: E731

@@ -35,7 +35,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 from sb3_slgail.files import BadFileError, load_model, load_replay_buffer, load_vecnormalize
 
-__all__ = ["Checkpoint", "checkpoint_paths", "continue_learning", "latest_checkpoint", "restore_replay_buffer", "resume"]
+__all__ = [
+    "Checkpoint", "checkpoint_paths", "continue_learning", "latest_checkpoint", "restore_replay_buffer", "resume",
+]
 
 SelfAlgorithm = TypeVar("SelfAlgorithm", bound=BaseAlgorithm)
 

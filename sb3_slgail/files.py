@@ -205,12 +205,15 @@ def check_model_file(path: PathLike, algorithm: Type[BaseAlgorithm]) -> None:
     policy = saved_policy_name(metadata["data"])
     adversarial = DISCRIMINATOR_ENTRY in metadata["names"]
     known = _known_algorithms()
-    owners = [name for name, cls in known.items() if policy in _policy_names(cls) and _is_adversarial(cls) == adversarial]
+    owners = [
+        name for name, cls in known.items() if policy in _policy_names(cls) and _is_adversarial(cls) == adversarial
+    ]
     # A policy no registered algorithm uses (a custom one) is not judged; the discriminator always is.
     policy_fits = policy in _policy_names(algorithm) or not any(policy in _policy_names(cls) for cls in known.values())
     if policy_fits and _is_adversarial(algorithm) == adversarial:
         return
-    saved_by = " or ".join(sorted(owners)) if owners else ("a GAIL algorithm" if adversarial else "a non-GAIL algorithm")
+    unknown_owner = "a GAIL algorithm" if adversarial else "a non-GAIL algorithm"
+    saved_by = " or ".join(sorted(owners)) if owners else unknown_owner
     what = "with a discriminator" if adversarial else "without a discriminator"
     raise BadFileError(
         f"{path}: a model saved by {saved_by} (policy {policy or 'unknown'}, {what}), "

@@ -364,7 +364,7 @@ class ZooExperimentManager(ExperimentManager):
         buffer = Path(os.path.dirname(self.trained_agent)) / "replay_buffer.pkl"
         if buffer.exists():
             print("Loading replay buffer")
-            load_replay_buffer(model, buffer, truncate_last_traj=self.truncate_last_trajectory)  # type: ignore[arg-type]
+            load_replay_buffer(model, buffer, self.truncate_last_trajectory)  # type: ignore[arg-type]
         return model
 
     def learn(self, model: BaseAlgorithm) -> None:
@@ -514,8 +514,11 @@ def enjoy(argv: Optional[Sequence[str]] = None) -> None:
 
     register()
     try:
-        with _swapped(sys, "argv", _argv("enjoy.py", argv)), _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()), \
-                _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics):
+        with (
+            _swapped(sys, "argv", _argv("enjoy.py", argv)),
+            _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()),
+            _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics),
+        ):
             rl_zoo3.enjoy.enjoy()
     except BadFileError as exc:
         raise SystemExit(f"error: {exc}") from exc

@@ -84,13 +84,15 @@ class AtomicCheckpointCallback(CheckpointCallback):
         checkpoint = checkpoint_paths(self.save_path, self.name_prefix, self.num_timesteps)
         written = []
         if self.save_replay_buffer and getattr(self.model, "replay_buffer", None) is not None:
-            written.append(atomic_write(checkpoint.replay_buffer, self.model.save_replay_buffer))  # type: ignore[attr-defined]
+            save = self.model.save_replay_buffer  # type: ignore[attr-defined]
+            written.append(atomic_write(checkpoint.replay_buffer, save))
         vec_normalize = self.model.get_vec_normalize_env()
         if self.save_vecnormalize and vec_normalize is not None:
             written.append(atomic_write(checkpoint.vecnormalize, lambda path: vec_normalize.save(str(path))))
         written.append(atomic_write(checkpoint.model, self.model.save))
         if self.verbose >= 1:
-            print(f"Saved checkpoint {checkpoint.model}" + ("" if self.verbose < 2 else f" ({', '.join(map(str, written))})"))
+            files = "" if self.verbose < 2 else f" ({', '.join(map(str, written))})"
+            print(f"Saved checkpoint {checkpoint.model}{files}")
         self._prune_replay_buffers()
         self.last_checkpoint = checkpoint
         return checkpoint
@@ -98,7 +100,8 @@ class AtomicCheckpointCallback(CheckpointCallback):
     def _prune_replay_buffers(self) -> None:
         if self.keep_replay_buffers is None:
             return
-        checkpoints = (Checkpoint.from_model_path(path) for path in Path(self.save_path).glob(f"{self.name_prefix}_*_steps.zip"))
+        models = Path(self.save_path).glob(f"{self.name_prefix}_*_steps.zip")
+        checkpoints = (Checkpoint.from_model_path(path) for path in models)
         with_buffers = sorted(
             (c for c in checkpoints if c is not None and c.prefix == self.name_prefix and c.replay_buffer.exists()),
             key=lambda c: c.num_timesteps,
