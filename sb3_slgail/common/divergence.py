@@ -66,6 +66,8 @@ def _first_bad(values: np.ndarray) -> Optional[str]:
     finite = np.isfinite(values)
     if finite.all():
         return None
+    if values.ndim == 0:
+        return str(values)
     index = np.unravel_index(np.argmin(finite), values.shape)
     return f"{values[index]} at index {list(map(int, index))}"
 
