@@ -21,7 +21,7 @@ test: install
 	$(PY) -m pytest -n 2 --durations=15 $(PYTEST_ARGS)
 
 reproduce: install
-	$(PY) -m sb3_slgail.evaluate --controller computed_torque --seeds 0 1 2 --output results/yardstick
+	$(PY) -m sb3_slgail.reproduce $(REPRODUCE_ARGS)
 
 bench: install
 	$(PY) benchmarks/env_speed.py

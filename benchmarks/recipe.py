@@ -90,21 +90,35 @@ CONFIGS: dict[str, dict[str, Any]] = {
     ),
 }
 
+ALGOS = ("sac", "recurrent_sac", "sac_gail", "slgail")
+GAIL_ALGOS = ("sac_gail", "slgail")
+
+
 def _algos() -> dict[str, tuple[type, str, dict[str, Any]]]:
     from stable_baselines3 import SAC
 
-    from sb3_slgail import RecurrentSAC
+    from sb3_slgail import SACGAIL, SLGAIL, RecurrentSAC
 
-    # Table A2's separate critic and α learning rates where the algorithm has them (SB3's SAC has one).
+    # Table A2's separate critic and α learning rates where the algorithm has them (SB3's SAC has one),
+    # and its discriminator learning rate for the GAIL variants.
+    recurrent = {"qf_learning_rate": 3e-3, "ent_coef_learning_rate": 3e-4}
     return {"sac": (SAC, "MlpPolicy", {}),
-            "recurrent_sac": (RecurrentSAC, "MlpLstmPolicy", {"qf_learning_rate": 3e-3, "ent_coef_learning_rate": 3e-4})}
+            "recurrent_sac": (RecurrentSAC, "MlpLstmPolicy", recurrent),
+            "sac_gail": (SACGAIL, "MlpPolicy", {"disc_learning_rate": 1e-3}),
+            "slgail": (SLGAIL, "MlpLstmPolicy", {**recurrent, "disc_learning_rate": 1e-3})}
 
 
 PROTOCOL_KEYS = ("max_episode_steps", "random_reference_phase", "start_near_reference", "initial_noise")
 
 
-def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dict[str, Any]:
-    """Train one (config, seed) and return its learning curve; writes the JSON as it goes."""
+def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demonstrations: str | None = None,
+            tag: str = "") -> dict[str, Any]:
+    """Train one (config, seed) and return its learning curve; writes the JSON as it goes.
+
+    The GAIL algorithms learn from ``demonstrations`` (a folder) and the discriminator only; the env
+    reward of the configuration is logged and evaluated, never learned from. ``tag`` names the run
+    apart from others of the same (algo, config, seed), e.g. the demonstration source.
+    """
     import numpy as np
     import torch
     from stable_baselines3.common.callbacks import BaseCallback
@@ -116,23 +130,29 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
 
     torch.set_num_threads(1)
     cfg = CONFIGS[name]
-    path = RESULTS / f"{algo}__{name}__seed{seed}.json"
+    path = RESULTS / f"{algo}{tag}__{name}__seed{seed}.json"
     env_kwargs = cfg["env_kwargs"]
     eval_kwargs = {k: v for k, v in env_kwargs.items() if k not in PROTOCOL_KEYS}
     venv = make_vec_env("PhantomOmniTracking-v0", n_envs=1, seed=seed, env_kwargs=env_kwargs)
     if cfg["normalize"]:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
     algo_cls, policy, extra = _algos()[algo]
+    if algo in GAIL_ALGOS:
+        if demonstrations is None:
+            raise ValueError(f"--algo {algo} needs --demonstrations FOLDER")
+        extra = {**extra, "demonstrations": str(demonstrations)}
     checkpoint = CHECKPOINTS / path.stem
     record: dict[str, Any] = {
-        "algo": algo, "config": name, "seed": seed, "budget": steps, "settings": copy.deepcopy(cfg),
+        "algo": algo + tag, "config": name, "seed": seed, "budget": steps, "settings": copy.deepcopy(cfg),
+        "demonstrations": demonstrations,
         "curve": [], "complete": False, "resumed_at": [],
     }
     if (checkpoint / "model.zip").exists():
         # Resume a run an earlier session left: model, replay buffer, VecNormalize stats and curve.
         if cfg["normalize"]:
             venv = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), venv.venv)
-        model = algo_cls.load(checkpoint / "model.zip", env=venv, device="cpu")
+        loaded = {"demonstrations": extra["demonstrations"]} if "demonstrations" in extra else {}
+        model = algo_cls.load(checkpoint / "model.zip", env=venv, device="cpu", **loaded)
         model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
         record = json.loads((checkpoint / "record.json").read_text())
         record["budget"] = steps
@@ -173,6 +193,12 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str) -> dic
             return True
 
     model.learn(steps - model.num_timesteps, callback=EvalEvery(), reset_num_timesteps=False)
+    # The trained agent (model + VecNormalize stats) outlives the run's checkpoint, for shipping.
+    final_dir = CHECKPOINTS / f"{path.stem}.final"
+    final_dir.mkdir(parents=True, exist_ok=True)
+    model.save(final_dir / "model.zip")
+    if model.get_vec_normalize_env() is not None:
+        model.get_vec_normalize_env().save(str(final_dir / "vecnormalize.pkl"))
     if not record["curve"] or record["curve"][-1]["step"] != steps:
         evaluate(steps)
     final = evaluate_tracking(model, seeds=[0, 1, 2], environments=["DFENV", "DENV"], env_kwargs=eval_kwargs,
@@ -271,6 +297,61 @@ def report() -> None:
     print((RESULTS / "summary.md").read_text())
 
 
+ZOO_NAMES = {"sac": "sac", "recurrent_sac": "recurrent_sac", "sac_gail": "sac_gail", "slgail": "slgail"}
+
+
+def export(algo: str, name: str, seed: int, to: Path, tag: str = "", command: str = "") -> Path:
+    """Copy a finished run's agent into rl-zoo's layout under ``to`` (``<algo>/<env>_<seed + 1>/``).
+
+    Writes ``<env>.zip``, ``<env>/vecnormalize.pkl``, ``<env>/config.yml`` and ``<env>/args.yml`` as
+    the zoo does (so ``enjoy.py``, ``sb3_slgail.agents.load_agent`` and the reproduce pipeline read it),
+    ``evaluations.npz`` (the recipe's learning curve: paper-protocol return at each evaluation) and
+    ``command.txt`` (how it was made and what it scored).
+    """
+    from collections import OrderedDict
+
+    import numpy as np
+    import yaml
+
+    record_path = RESULTS / f"{algo}{tag}__{name}__seed{seed}.json"
+    final = CHECKPOINTS / f"{record_path.stem}.final"
+    if not (final / "model.zip").exists() or not record_path.exists():
+        raise SystemExit(f"no finished agent for {algo}{tag}/{name}/seed {seed}: expected {final / 'model.zip'} and {record_path}")
+    record = json.loads(record_path.read_text())
+    env_id = "PhantomOmniTracking-v0"
+    run = to / ZOO_NAMES[algo] / f"{env_id}_{seed + 1}"
+    params = run / env_id
+    shutil.rmtree(run, ignore_errors=True)
+    params.mkdir(parents=True)
+    shutil.copy2(final / "model.zip", run / f"{env_id}.zip")
+    cfg = record["settings"]
+    hyper = OrderedDict(sorted({**cfg["algo_kwargs"], **_algos()[algo][2], "n_timesteps": record["budget"],
+                                "policy": _algos()[algo][1], "env_kwargs": cfg["env_kwargs"]}.items()))
+    if record.get("demonstrations"):
+        hyper["demonstrations"] = str(record["demonstrations"])
+    if cfg["normalize"]:
+        shutil.copy2(final / "vecnormalize.pkl", params / "vecnormalize.pkl")
+        hyper["normalize"] = "{'norm_obs': True, 'norm_reward': False}"
+    (params / "config.yml").write_text(yaml.dump(hyper))
+    args = OrderedDict([("algo", algo), ("env", env_id), ("env_kwargs", cfg["env_kwargs"]), ("seed", seed),
+                        ("n_timesteps", record["budget"]), ("trained_with", "benchmarks/recipe.py")])
+    (params / "args.yml").write_text(yaml.dump(args))
+    curve = record["curve"]
+    np.savez(run / "evaluations.npz", timesteps=np.array([p["step"] for p in curve]),
+             results=np.array([[p["return"]] for p in curve]), ep_lengths=np.full((len(curve), 1), 3000))
+    final_dfenv = record.get("final", {}).get("DFENV", {})
+    aae = np.round(np.array(final_dfenv.get("aae", {}).get("mean", [np.nan] * 3)) * 1e3, 1).tolist()
+    budget = record["budget"]
+    train = command or f"python benchmarks/recipe.py run --algo {algo} --configs {name} --seeds {seed} --steps {budget}"
+    lines = [train,
+             f"python benchmarks/recipe.py export --algo {algo} --configs {name} --seeds {seed}" + (f" --tag {tag}" if tag else ""),
+             f"trained {budget} steps in {record.get('wall_time', float('nan')):.0f} s; DFENV AAE (mm, eval seeds 0-2): {aae}",
+             "evaluations.npz: the deterministic return on the paper protocol (3000 steps, env reward) at each evaluation"]
+    (run / "command.txt").write_text("\n".join(lines) + "\n")
+    print(f"exported {algo}{tag}/{name}/seed {seed} to {run}")
+    return run
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -279,8 +360,17 @@ def main(argv: list[str] | None = None) -> None:
     run.add_argument("--seeds", nargs="+", type=int, default=[0])
     run.add_argument("--steps", type=int, default=100_000)
     run.add_argument("--eval-every", type=int, default=10_000)
-    run.add_argument("--algo", default="sac", choices=["sac", "recurrent_sac"])
+    run.add_argument("--algo", default="sac", choices=list(ALGOS))
+    run.add_argument("--demonstrations", default=None, help="demonstration folder (GAIL algorithms)")
+    run.add_argument("--tag", default="", help="suffix of the algorithm's name in results (e.g. _ct for computed-torque demonstrations)")
     run.add_argument("--jobs", type=int, default=1)
+    exp = sub.add_parser("export", help="copy finished agents into the zoo layout (trained-agents/)")
+    exp.add_argument("--configs", nargs="+", required=True)
+    exp.add_argument("--seeds", nargs="+", type=int, default=[0])
+    exp.add_argument("--algo", default="sac", choices=list(ALGOS))
+    exp.add_argument("--tag", default="")
+    exp.add_argument("--to", type=Path, default=Path(__file__).resolve().parent.parent / "trained-agents")
+    exp.add_argument("--train-command", default="", help="the training command, recorded in command.txt")
     sub.add_parser("report", help="aggregate results into summary.md and curves.png")
     sub.add_parser("list", help="list configurations")
     args = parser.parse_args(argv)
@@ -291,12 +381,18 @@ def main(argv: list[str] | None = None) -> None:
     if args.command == "report":
         report()
         return
+    if args.command == "export":
+        for c in args.configs:
+            for seed in args.seeds:
+                export(args.algo, c, seed, args.to, args.tag, args.train_command)
+        return
     unknown = [c for c in args.configs if c not in CONFIGS]
     if unknown:
         sys.exit(f"unknown configuration(s) {unknown}; known: {sorted(CONFIGS)}")
-    jobs = [(c, s) for s in args.seeds for c in args.configs if not _done(args.algo, c, s, args.steps)]
+    jobs = [(c, s) for s in args.seeds for c in args.configs if not _done(args.algo + args.tag, c, s, args.steps)]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(run_one, c, s, args.steps, args.eval_every, args.algo) for c, s in jobs]
+        futures = [pool.submit(run_one, c, s, args.steps, args.eval_every, args.algo, args.demonstrations, args.tag)
+                   for c, s in jobs]
         for f in futures:
             f.result()
     report()

@@ -33,6 +33,7 @@ __all__ = [
     "tracking_metrics",
     "rollout",
     "evaluate_tracking",
+    "summarise_rollout",
     "geometric_floor",
     "make_protocol_env",
 ]
@@ -194,16 +195,20 @@ def evaluate_tracking(
     for name in environments:
         if name not in ENVIRONMENTS:
             raise ValueError(f"unknown environment {name!r}; choose from {sorted(ENVIRONMENTS)}")
-        ro = rollout(policy, ENVIRONMENTS[name], seeds, env_kwargs, vec_normalize, deterministic)
-        metrics = ro.metrics()
-        entry: dict[str, Any] = {"seeds": list(ro.seeds)}
-        for key in ("aae", "rmse", "aat"):
-            per_seed = np.array([getattr(m, key) for m in metrics])
-            entry[key] = {"mean": per_seed.mean(0).tolist(), "std": per_seed.std(0).tolist(), "per_seed": per_seed.tolist()}
-        returns = ro.rewards.sum(axis=1)
-        entry["return"] = {"mean": float(returns.mean()), "std": float(returns.std()), "per_seed": returns.tolist()}
-        results[name] = entry
+        results[name] = summarise_rollout(rollout(policy, ENVIRONMENTS[name], seeds, env_kwargs, vec_normalize, deterministic))
     return results
+
+
+def summarise_rollout(ro: Rollout) -> dict[str, Any]:
+    """One environment's entry of :func:`evaluate_tracking`: metrics and return, mean/std/per seed."""
+    metrics = ro.metrics()
+    entry: dict[str, Any] = {"seeds": list(ro.seeds)}
+    for key in ("aae", "rmse", "aat"):
+        per_seed = np.array([getattr(m, key) for m in metrics])
+        entry[key] = {"mean": per_seed.mean(0).tolist(), "std": per_seed.std(0).tolist(), "per_seed": per_seed.tolist()}
+    returns = ro.rewards.sum(axis=1)
+    entry["return"] = {"mean": float(returns.mean()), "std": float(returns.std()), "per_seed": returns.tolist()}
+    return entry
 
 
 def geometric_floor(n_steps: int = 3000, dt: float = 0.01) -> TrackingMetrics:

@@ -21,14 +21,17 @@ JOINTS = ("1", "2", "3")
 Results = Mapping[str, Mapping[str, Any]]  # label -> evaluate_tracking() output
 
 
-def _cell(entry: Mapping[str, Any] | None, metric: str, k: int) -> str:
+SPREADS = {"std": "std over seeds", "ci95": "95 % confidence interval"}
+
+
+def _cell(entry: Mapping[str, Any] | None, metric: str, k: int, spread: str = "std") -> str:
     if entry is None or metric not in entry:
         return "–"
     stats = entry[metric]
-    return f"{stats['mean'][k]:.4f} ± {stats['std'][k]:.4f}"
+    return f"{stats['mean'][k]:.4f} ± {stats[spread][k]:.4f}"
 
 
-def table2(results: Results, floor: TrackingMetrics | None = None) -> str:
+def table2(results: Results, floor: TrackingMetrics | None = None, spread: str = "std") -> str:
     """Table 2 (DFENV): rows are metrics, columns the paper's algorithms then ours."""
     labels = list(results)
     header = ["metric"] + [f"paper {a}" for a in ALGORITHMS] + [f"ours: {label}" for label in labels]
@@ -39,14 +42,14 @@ def table2(results: Results, floor: TrackingMetrics | None = None) -> str:
         for k, name in enumerate(names):
             row = [f"{metric.upper()} {name}"]
             row += [f"{PAPER_RESULTS['DFENV'][a][metric][k]:.4f}" for a in ALGORITHMS]
-            row += [_cell(results[label].get("DFENV"), metric, k) for label in labels]
+            row += [_cell(results[label].get("DFENV"), metric, k, spread) for label in labels]
             if floor is not None:
                 row.append(f"{getattr(floor, metric)[k]:.4f}")
             lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
 
 
-def table_dfenv_denv(results: Results, metric: str) -> str:
+def table_dfenv_denv(results: Results, metric: str, spread: str = "std") -> str:
     """Table 3 (``metric="aae"``) or Table 4 (``"rmse"``): per algorithm and environment, X/Y/Z."""
     lines = [f"| algorithm | env | {metric.upper()} X | {metric.upper()} Y | {metric.upper()} Z |", "|---|---|---|---|---|"]
     for algo in ALGORITHMS:
@@ -55,19 +58,21 @@ def table_dfenv_denv(results: Results, metric: str) -> str:
             lines.append(f"| paper {algo} | {env} | " + " | ".join(f"{v:.4f}" for v in values) + " |")
     for label, entry in results.items():
         for env in ("DFENV", "DENV"):
-            lines.append(f"| ours: {label} | {env} | " + " | ".join(_cell(entry.get(env), metric, k) for k in range(3)) + " |")
+            lines.append(f"| ours: {label} | {env} | " + " | ".join(_cell(entry.get(env), metric, k, spread) for k in range(3)) + " |")
     return "\n".join(lines)
 
 
-def all_tables(results: Results, floor: TrackingMetrics | None = None) -> str:
-    """Tables 2, 3 and 4 as one markdown document."""
+def all_tables(results: Results, floor: TrackingMetrics | None = None, spread: str = "std") -> str:
+    """Tables 2, 3 and 4 as one markdown document; ``spread`` is the ± of our cells (``std`` or ``ci95``)."""
+    if spread not in SPREADS:
+        raise ValueError(f"spread must be one of {sorted(SPREADS)}, got {spread!r}")
     return "\n\n".join(
         [
-            "## Table 2 — DFENV (errors in m, torques in N·m; ours: mean ± std over seeds)",
-            table2(results, floor),
-            "## Table 3 — AAE, DFENV vs DENV (m)",
-            table_dfenv_denv(results, "aae"),
-            "## Table 4 — RMSE, DFENV vs DENV (m)",
-            table_dfenv_denv(results, "rmse"),
+            f"## Table 2 — DFENV (errors in m, torques in N·m; ours: mean ± {SPREADS[spread]})",
+            table2(results, floor, spread),
+            f"## Table 3 — AAE, DFENV vs DENV (m; ours: mean ± {SPREADS[spread]})",
+            table_dfenv_denv(results, "aae", spread),
+            f"## Table 4 — RMSE, DFENV vs DENV (m; ours: mean ± {SPREADS[spread]})",
+            table_dfenv_denv(results, "rmse", spread),
         ]
     ) + "\n"

@@ -1,0 +1,3 @@
+from sb3_slgail.reproduce.cli import main
+
+main()

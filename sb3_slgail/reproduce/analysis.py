@@ -1,0 +1,195 @@
+"""Numbers behind the report: confidence intervals over seeds, learning curves, convergence, verdicts.
+
+Definitions (stated in the report too):
+
+* **Cells** of Tables 2–4 are the mean over training seeds of each agent's protocol metrics (each
+  agent's value is its mean over the evaluation seeds) ± the half-width of a Student-t 95 %
+  confidence interval over training seeds. With one training seed, the interval is over the
+  evaluation seeds instead (0 in DFENV, which is deterministic).
+* **Learning curve**: the deterministic return of the zoo's periodic evaluations (``evaluations.npz``)
+  against env steps, on the training episode design, with the env's own reward (the GAIL algorithms
+  never learn from it).
+* **Convergence step** (Fig. 5's claim, verdict b): the first evaluation at which the curve has made
+  90 % of its way from its first value to its final value (mean of the last three evaluations), in
+  env steps and in the paper's 3000-step episodes.
+* **Stability** (verdict a): the standard deviation of the evaluation return after the convergence
+  step, mean over seeds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from sb3_slgail.reproduce.budgets import PAPER_EPISODE_STEPS
+
+__all__ = ["Curve", "read_curve", "aggregate_seeds", "convergence_step", "post_convergence_std", "verdicts",
+           "ci95_halfwidth"]
+
+METRICS = ("aae", "rmse", "aat")
+
+# Student-t 97.5 % quantiles for n − 1 = 1..30 degrees of freedom (beyond: the normal 1.96).
+_T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+         2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
+
+
+def ci95_halfwidth(values: np.ndarray) -> np.ndarray:
+    """Half-width of the Student-t 95 % interval of the mean, per column of ``values`` (n, k); 0 if n = 1."""
+    values = np.asarray(values, dtype=float)
+    n = values.shape[0]
+    if n < 2:
+        return np.zeros(values.shape[1:])
+    t = _T975[n - 2] if n - 1 <= len(_T975) else 1.96
+    return t * values.std(axis=0, ddof=1) / math.sqrt(n)
+
+
+def aggregate_seeds(per_seed: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """One env's cell values from several agents' :func:`~sb3_slgail.evaluation.evaluate_tracking` entries.
+
+    Returns ``{metric: {"mean", "ci95", "std", "n", "over", "per_seed"}}`` plus ``return``; ``over`` says
+    whether the interval is over training seeds or (one agent) over evaluation seeds.
+    """
+    if not per_seed:
+        raise ValueError("no evaluations to aggregate")
+    out: dict[str, Any] = {}
+    for key in (*METRICS, "return"):
+        if len(per_seed) > 1:
+            values, over = np.array([np.atleast_1d(e[key]["mean"]) for e in per_seed]), "training seeds"
+        else:
+            values, over = np.array([np.atleast_1d(v) for v in per_seed[0][key]["per_seed"]]), "evaluation seeds"
+        out[key] = {"mean": values.mean(0).tolist(), "ci95": ci95_halfwidth(values).tolist(),
+                    "std": values.std(0).tolist(), "n": int(values.shape[0]), "over": over,
+                    "per_seed": values.tolist()}
+    return out
+
+
+@dataclass
+class Curve:
+    """Evaluation returns of one training run: ``timesteps`` (n,) and ``returns`` (n,) (mean over episodes)."""
+
+    timesteps: np.ndarray
+    returns: np.ndarray
+
+    def as_dict(self) -> dict[str, list[float]]:
+        return {"timesteps": self.timesteps.tolist(), "returns": self.returns.tolist()}
+
+
+def read_curve(run_folder: Path) -> Curve | None:
+    """The learning curve of a zoo run folder (``evaluations.npz``, read without pickle), or ``None``."""
+    path = Path(run_folder) / "evaluations.npz"
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            timesteps, results = np.asarray(data["timesteps"], float), np.asarray(data["results"], float)
+    except (OSError, ValueError, KeyError) as exc:
+        raise ValueError(f"cannot read the learning curve {path}: {type(exc).__name__}: {exc}") from exc
+    if len(timesteps) == 0:
+        return None
+    return Curve(timesteps, results.reshape(len(timesteps), -1).mean(axis=1))
+
+
+def convergence_step(curve: Curve, fraction: float = 0.9, final_window: int = 3) -> float | None:
+    """First step at which the curve has covered ``fraction`` of the way from its first to its final value."""
+    if len(curve.returns) < 2:
+        return None
+    start = curve.returns[0]
+    final = curve.returns[-final_window:].mean()
+    threshold = start + fraction * (final - start)
+    rising = final >= start
+    for step, value in zip(curve.timesteps, curve.returns):
+        if (value >= threshold) if rising else (value <= threshold):
+            return float(step)
+    return float(curve.timesteps[-1])
+
+
+def post_convergence_std(curve: Curve) -> float | None:
+    """Standard deviation of the evaluation return from the convergence step on (None if < 2 points)."""
+    step = convergence_step(curve)
+    if step is None:
+        return None
+    after = curve.returns[curve.timesteps >= step]
+    return float(after.std()) if len(after) >= 2 else None
+
+
+def _mean_or_none(values: Sequence[float | None]) -> float | None:
+    kept = [v for v in values if v is not None]
+    return float(np.mean(kept)) if kept else None
+
+
+def training_summary(curves: Mapping[str, Sequence[Curve]]) -> dict[str, dict[str, Any]]:
+    """Per algorithm: convergence step (env steps, paper episodes) and post-convergence std, mean over seeds."""
+    summary: dict[str, dict[str, Any]] = {}
+    for label, runs in curves.items():
+        step = _mean_or_none([convergence_step(c) for c in runs])
+        summary[label] = {
+            "convergence_step": step,
+            "convergence_paper_episode": None if step is None else step / PAPER_EPISODE_STEPS,
+            "post_convergence_std": _mean_or_none([post_convergence_std(c) for c in runs]),
+            "final_return": _mean_or_none([float(c.returns[-3:].mean()) for c in runs]),
+            "n_seeds": len(runs),
+        }
+    return summary
+
+
+def _fmt(value: float | None, spec: str = ".1f") -> str:
+    return "n/a" if value is None else format(value, spec)
+
+
+def verdicts(results: Mapping[str, Mapping[str, Any]], training: Mapping[str, Mapping[str, Any]]) -> dict[str, str]:
+    """The paper's four claims, each judged by a number of ``results`` (Tables 2–4) or ``training``."""
+    out: dict[str, str] = {}
+    sac, lstm = training.get("SAC", {}), training.get("SAC-LSTM", {})
+    s_sac, s_lstm = sac.get("post_convergence_std"), lstm.get("post_convergence_std")
+    if s_sac is None or s_lstm is None:
+        out["a"] = "(a) LSTM stabilises training: not measurable here (SAC or SAC-LSTM has too few evaluations)."
+    else:
+        holds = "holds" if s_lstm < s_sac else "does not hold"
+        out["a"] = (f"(a) LSTM stabilises training — {holds}: the evaluation return's standard deviation after "
+                    f"convergence is {s_lstm:.2f} for SAC-LSTM vs {s_sac:.2f} for SAC.")
+    gail = training.get("SL-GAIL", {})
+    e_gail, e_lstm = gail.get("convergence_step"), lstm.get("convergence_step")
+    if e_gail is None or e_lstm is None:
+        out["b"] = "(b) GAIL speeds convergence: not measurable here (SL-GAIL or SAC-LSTM has too few evaluations)."
+    else:
+        holds = "holds" if e_gail < e_lstm else "does not hold"
+        out["b"] = (f"(b) GAIL speeds convergence — {holds}: SL-GAIL's return reaches 90 % of its final value at "
+                    f"{e_gail:.0f} steps ({e_gail / PAPER_EPISODE_STEPS:.1f} paper episodes) vs {e_lstm:.0f} "
+                    f"({e_lstm / PAPER_EPISODE_STEPS:.1f}) for SAC-LSTM; the paper says about 20 vs more than 100 "
+                    f"episodes.")
+
+    def ratio(label: str) -> float | None:
+        entry = results.get(label)
+        if not entry or "DENV" not in entry or "DFENV" not in entry:
+            return None
+        return float(np.mean(np.array(entry["DENV"]["aae"]["mean"]) / np.array(entry["DFENV"]["aae"]["mean"])))
+
+    ratios = {label: ratio(label) for label in results}
+    r_gail = ratios.get("SL-GAIL")
+    if r_gail is None:
+        out["c"] = "(c) SL-GAIL's tracking barely changes under disturbance: not measurable (no SL-GAIL agent)."
+    else:
+        others = ", ".join(f"{label} {r:.2f}" for label, r in ratios.items() if r is not None and label != "SL-GAIL")
+        holds = "holds" if r_gail <= 1.25 else "does not hold"
+        out["c"] = (f"(c) SL-GAIL's tracking barely changes under disturbance — {holds} (threshold: DENV/DFENV AAE "
+                    f"ratio ≤ 1.25): its ratio averaged over the axes is {r_gail:.2f} (others: {others}; the "
+                    f"paper's SL-GAIL: 1.04).")
+
+    def aat(label: str) -> float | None:
+        entry = results.get(label, {}).get("DFENV")
+        return None if entry is None else float(np.sum(entry["aat"]["mean"]))
+
+    a_gail = aat("SL-GAIL")
+    learned = {label: aat(label) for label in ("SAC", "SAC-LSTM", "SAC-GAIL") if aat(label) is not None}
+    if a_gail is None or not learned:
+        out["d"] = "(d) SL-GAIL needs less torque: not measurable (SL-GAIL or the other learned agents are missing)."
+    else:
+        holds = "holds" if all(a_gail < v for v in learned.values()) else "does not hold"
+        others = ", ".join(f"{label} {v:.2f}" for label, v in learned.items())
+        out["d"] = (f"(d) SL-GAIL needs less torque — {holds}: its DFENV AAT summed over the joints is {a_gail:.2f} N·m "
+                    f"(others: {others}; the paper: SL-GAIL 2.29, SAC-LSTM 5.14, SAC-GAIL 6.91, SAC 9.96).")
+    return out

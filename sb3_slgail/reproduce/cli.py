@@ -1,0 +1,84 @@
+"""Command line of :mod:`sb3_slgail.reproduce`."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+from sb3_slgail.reproduce import __doc__ as DOC  # noqa: E402
+from sb3_slgail.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+SHIPPED = REPO / "trained-agents"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m sb3_slgail.reproduce", description=DOC,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--train", action="store_true", help="train every stage from scratch instead of "
+                        "evaluating the shipped agents")
+    parser.add_argument("--budget", choices=sorted(BUDGETS), default="default", help="step counts of --train")
+    parser.add_argument("--seeds", type=int, default=1, help="training seeds 0..N-1 (--train)")
+    parser.add_argument("--jobs", type=int, default=2, help="trainings run at once (one core each)")
+    parser.add_argument("--algorithms", nargs="+", choices=ALGORITHMS, default=list(ALGORITHMS))
+    parser.add_argument("--agents", type=Path, default=SHIPPED, help="folder of shipped agents (zoo layout)")
+    parser.add_argument("--eval-seeds", type=int, nargs="+", default=None,
+                        help="seeds of the protocol evaluation (default: the budget's; 0 1 2 for shipped agents)")
+    parser.add_argument("--output", "-o", type=Path, default=None,
+                        help="run folder (default: results/shipped, or results/<budget> with --train)")
+    parser.add_argument("--no-rerun", action="store_true", help="skip the Rerun recording")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    args = build_parser().parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)
+    from sb3_slgail.reproduce.pipeline import StageError, plan, run_stages
+    from sb3_slgail.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
+
+    command = "python -m sb3_slgail.reproduce " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
+    started = time.time()
+    budget = BUDGETS[args.budget] if args.train else None
+    out = args.output or Path("results") / (args.budget if args.train else "shipped")
+    if args.jobs < 1 or args.seeds < 1:
+        sys.exit("error: --jobs and --seeds must be at least 1")
+    walls: dict[str, float] = {}
+    if args.train:
+        seeds = list(range(args.seeds))
+        eval_seeds = args.eval_seeds or list(budget.eval_seeds)
+        print(f"[reproduce] budget {budget.name} ({budget.description}); seeds {seeds}; run folder {out}", flush=True)
+        try:
+            stages = plan(out, budget, seeds, args.algorithms)
+            walls = run_stages(stages, out, jobs=args.jobs, echo=lambda m: print(m, flush=True))
+        except (StageError, ValueError) as exc:
+            sys.exit(f"error: {exc}")
+        agents = pipeline_agents(out, seeds, args.algorithms)
+    else:
+        agents = shipped_agents(args.agents, args.algorithms)
+        if not agents:
+            print(f"[reproduce] warning: no shipped agents under {args.agents} (expected "
+                  f"<algo>/PhantomOmniTracking-v0_<n>/); the report holds the computed-torque yardstick only — "
+                  f"train the agents with --train", file=sys.stderr, flush=True)
+        seeds = sorted({a.seed for a in agents})
+        eval_seeds = args.eval_seeds or [0, 1, 2]
+        print(f"[reproduce] evaluating {len(agents)} shipped agents from {args.agents}; run folder {out}", flush=True)
+    try:
+        evaluation = evaluate_agents(agents, eval_seeds, echo=lambda m: print(m, flush=True))
+    except ValueError as exc:
+        sys.exit(f"error: {exc}")
+    results = write_report(out, evaluation, agents, mode="trained here" if args.train else "shipped agents",
+                           budget=budget, seeds=seeds, eval_seeds=eval_seeds, stage_walls=walls, command=command,
+                           rerun=not args.no_rerun, echo=lambda m: print(m, flush=True))
+    print(f"[reproduce] done in {time.time() - started:.0f} s; verdicts:", flush=True)
+    for text in results["verdicts"].values():
+        print("  " + text, flush=True)
+    return results

@@ -1,0 +1,178 @@
+"""The training stages of the reproduce pipeline, run through the zoo, resumable, with progress.
+
+Per seed: SAC and SAC-LSTM (``recurrent_sac``) are trained with the zoo's ``train`` and the
+``zoo_configs/`` entries; demonstrations are collected from that seed's SAC-LSTM (the paper's
+expert); SAC-GAIL and SL-GAIL are trained on them. Every training is its own process
+(``OMP_NUM_THREADS=1``), up to ``jobs`` at once, its output in ``logs/<stage>.log``. A stage whose result
+exists is skipped; an interrupted one is started again from scratch (its partial run folder is removed).
+
+Layout under the run folder::
+
+    runs/seed<S>/<algo>/PhantomOmniTracking-v0_1/   the zoo's run folder (model, config, evaluations.npz, monitor)
+    demos/seed<S>/                                  the SAC-LSTM demonstrations (imitation format)
+    logs/<stage>.log                                each process's output
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+from sb3_slgail.reproduce.budgets import ALGORITHMS, GAIL_ALGORITHMS, Budget
+
+__all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "StageError"]
+
+ENV_ID = "PhantomOmniTracking-v0"
+
+_TRAIN = "import sys; from sb3_slgail.zoo import train; train(sys.argv[1:])"
+
+
+class StageError(RuntimeError):
+    """A stage's process failed; the message names the stage and its log."""
+
+
+def run_folder(root: Path, algo: str, seed: int) -> Path:
+    """The zoo run folder of ``algo`` trained with ``seed`` under the run folder ``root``."""
+    return root / "runs" / f"seed{seed}" / algo / f"{ENV_ID}_1"
+
+
+@dataclass
+class Stage:
+    """One unit of work: a command, the file whose existence means it is done, what it waits for."""
+
+    name: str
+    command: list[str]
+    done_file: Path
+    work_folder: Path | None
+    total_steps: int | None = None
+    monitor: Path | None = None
+    after: list[str] = field(default_factory=list)
+
+    def done(self) -> bool:
+        return self.done_file.exists()
+
+    def steps_done(self) -> int:
+        """Env steps of the episodes finished so far (the zoo's ``0.monitor.csv``)."""
+        if self.monitor is None or not self.monitor.exists():
+            return 0
+        with self.monitor.open() as handle:
+            rows = [line for line in handle if not line.startswith("#")]
+        return sum(int(float(row["l"])) for row in csv.DictReader(rows) if row.get("l"))
+
+
+def _train_stage(root: Path, algo: str, seed: int, budget: Budget) -> Stage:
+    folder = run_folder(root, algo, seed)
+    params = budget.zoo_params(algo)
+    if algo in GAIL_ALGORITHMS:
+        params.append(f"demonstrations:'{(root / 'demos' / f'seed{seed}').resolve()}'")
+    command = [sys.executable, "-c", _TRAIN, "--algo", algo, "--env", ENV_ID, "-n", str(budget.timesteps[algo]),
+               "--seed", str(seed), "-f", str((root / "runs" / f"seed{seed}").resolve()), "--num-threads", "1",
+               "--eval-freq", str(budget.eval_freq), "--eval-episodes", str(budget.eval_episodes),
+               "--log-interval", "-1"]
+    if params:
+        command += ["-params", *params]
+    if budget.env_kwargs:
+        command += ["--env-kwargs", *budget.env_kwargs]
+    after = [f"demonstrations/seed{seed}"] if algo in GAIL_ALGORITHMS else []
+    return Stage(f"{algo}/seed{seed}", command, folder / f"{ENV_ID}.zip", folder, budget.timesteps[algo],
+                 folder / "0.monitor.csv", after)
+
+
+def _demonstration_stage(root: Path, seed: int, budget: Budget) -> Stage:
+    out = root / "demos" / f"seed{seed}"
+    expert = run_folder(root, "recurrent_sac", seed)
+    command = [sys.executable, "-m", "sb3_slgail.demonstrations", "--agent", f"recurrent_sac:{expert.resolve()}",
+               "--env", ENV_ID, "--episodes", str(budget.demo_episodes), "--seed", str(10_000 + seed),
+               "--output", str(out.resolve())]
+    return Stage(f"demonstrations/seed{seed}", command, out / "sb3_slgail_meta.json", out,
+                 after=[f"recurrent_sac/seed{seed}"])
+
+
+def plan(root: Path, budget: Budget, seeds: Sequence[int], algorithms: Sequence[str] = ALGORITHMS) -> list[Stage]:
+    """Every stage of the pipeline for ``seeds``, in an order that respects their dependencies."""
+    stages: list[Stage] = []
+    for seed in seeds:
+        stages += [_train_stage(root, algo, seed, budget) for algo in ("sac", "recurrent_sac") if algo in algorithms]
+        if any(algo in GAIL_ALGORITHMS for algo in algorithms):
+            if "recurrent_sac" not in algorithms:
+                raise ValueError("the GAIL stages learn from SAC-LSTM's demonstrations: include recurrent_sac")
+            stages.append(_demonstration_stage(root, seed, budget))
+            stages += [_train_stage(root, algo, seed, budget) for algo in GAIL_ALGORITHMS if algo in algorithms]
+    return stages
+
+
+def _fmt_duration(seconds: float) -> str:
+    seconds = int(max(seconds, 0))
+    return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m" if seconds >= 3600 else f"{seconds // 60}m{seconds % 60:02d}s"
+
+
+def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds: float = 20.0,
+               echo: Callable[[str], None] = print) -> dict[str, float]:
+    """Run the stages not yet done, up to ``jobs`` at once; returns each stage's wall time (s).
+
+    Prints a line when a stage starts, ends or is skipped, and every ``poll_seconds`` the steps, rate
+    and ETA of each running training. Raises :class:`StageError` (after stopping the others) if one fails.
+    """
+    logs = root / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    pending = [s for s in stages if not s.done()]
+    for stage in stages:
+        if stage.done():
+            echo(f"[skip] {stage.name}: {stage.done_file} exists")
+    finished = {s.name for s in stages if s.done()}
+    running: dict[str, tuple[Stage, subprocess.Popen, float]] = {}
+    walls: dict[str, float] = {}
+    total = len(pending)
+    last_report = time.time()
+    try:
+        while pending or running:
+            ready = [s for s in pending if all(dep in finished for dep in s.after)]
+            while ready and len(running) < jobs:
+                stage = ready.pop(0)
+                pending.remove(stage)
+                if stage.work_folder is not None and stage.work_folder.exists():
+                    echo(f"[restart] {stage.name}: removing the unfinished {stage.work_folder}")
+                    shutil.rmtree(stage.work_folder)
+                log = (logs / f"{stage.name.replace('/', '_')}.log").open("w")
+                process = subprocess.Popen(stage.command, stdout=log, stderr=subprocess.STDOUT, env=env)
+                running[stage.name] = (stage, process, time.time())
+                steps = f", {stage.total_steps} steps" if stage.total_steps else ""
+                echo(f"[start {total - len(pending)}/{total}] {stage.name}{steps} (log: {log.name})")
+            if running:
+                time.sleep(1.0)
+            for name, (stage, process, started) in list(running.items()):
+                code = process.poll()
+                if code is None:
+                    continue
+                del running[name]
+                walls[name] = time.time() - started
+                if code != 0 or not stage.done():
+                    tail = (logs / f"{name.replace('/', '_')}.log").read_text(errors="replace")[-2000:]
+                    raise StageError(f"stage {name} failed (exit code {code}); its log "
+                                     f"{logs / (name.replace('/', '_') + '.log')} ends with:\n{tail}")
+                finished.add(name)
+                echo(f"[done] {name} in {_fmt_duration(walls[name])}")
+            if running and time.time() - last_report >= poll_seconds:
+                last_report = time.time()
+                for stage, _, started in running.values():
+                    if stage.total_steps:
+                        steps = stage.steps_done()
+                        rate = steps / max(time.time() - started, 1e-9)
+                        eta = (stage.total_steps - steps) / rate if rate > 0 else float("nan")
+                        eta_s = _fmt_duration(eta) if rate > 0 else "?"
+                        echo(f"  {stage.name}: {steps}/{stage.total_steps} steps, {rate:.1f} steps/s, ETA {eta_s}")
+            if not running and pending and not any(all(d in finished for d in s.after) for s in pending):
+                raise StageError(f"stages {[s.name for s in pending]} wait for stages that are not planned")
+    finally:
+        for _, process, _ in running.values():
+            process.kill()
+            process.wait()
+    return walls

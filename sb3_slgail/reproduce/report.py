@@ -1,0 +1,260 @@
+"""Evaluate the agents of a run on the paper's protocol and write ``results.json``, ``report.md``, figures, Rerun.
+
+The agents come either from a pipeline run (``runs/seed<S>/<algo>/<env>_1/``) or from a folder of
+shipped agents in the zoo layout (``trained-agents/<algo>/<env>_<n>/``, one folder per training seed).
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from sb3_slgail.reproduce.analysis import Curve, aggregate_seeds, read_curve, training_summary, verdicts
+from sb3_slgail.reproduce.budgets import ALGORITHMS, LABELS, Budget
+from sb3_slgail.reproduce.pipeline import ENV_ID, run_folder
+
+__all__ = ["AgentRun", "pipeline_agents", "shipped_agents", "evaluate_agents", "write_report", "FILES"]
+
+FILES = ("results.json", "report.md", "fig5_learning_curves.png", "fig6_tracking_dfenv.png",
+         "fig7_9_dfenv_vs_denv.png", "replay.rrd")
+"""What a finished run folder holds."""
+
+
+@dataclass
+class AgentRun:
+    """One trained agent: its algorithm (zoo name), training seed and zoo run folder."""
+
+    algo: str
+    seed: int
+    folder: Path
+
+    @property
+    def label(self) -> str:
+        return LABELS[self.algo]
+
+    @property
+    def spec(self) -> str:
+        return f"{self.algo}:{self.folder}"
+
+
+def pipeline_agents(root: Path, seeds: Sequence[int], algorithms: Sequence[str] = ALGORITHMS) -> list[AgentRun]:
+    """The agents a pipeline run trained (every stage must be done)."""
+    return [AgentRun(a, s, run_folder(root, a, s)) for a in algorithms for s in seeds]
+
+
+def shipped_agents(folder: Path, algorithms: Sequence[str] = ALGORITHMS) -> list[AgentRun]:
+    """Agents in the zoo layout under ``folder`` (``<algo>/<env>_<n>/<env>.zip``), seed = n."""
+    found = []
+    for algo in algorithms:
+        for run in sorted((folder / algo).glob(f"{ENV_ID}_*")):
+            if (run / f"{ENV_ID}.zip").exists() and run.name.rsplit("_", 1)[-1].isdigit():
+                found.append(AgentRun(algo, int(run.name.rsplit("_", 1)[-1]), run))
+    return found
+
+
+@dataclass
+class Evaluation:
+    """Protocol results of every agent and the yardstick, with one rollout per (label, env) for the figures."""
+
+    per_agent: dict[str, list[dict[str, Any]]] = field(default_factory=dict)  # label -> evaluate_tracking() per seed
+    cells: dict[str, dict[str, Any]] = field(default_factory=dict)  # label -> env -> aggregated cell
+    rollouts: dict[str, dict[str, Any]] = field(default_factory=dict)  # label -> env -> Rollout (first seed)
+    sources: dict[str, list[str]] = field(default_factory=dict)
+
+
+def evaluate_agents(agents: Sequence[AgentRun], eval_seeds: Sequence[int], echo: Callable[[str], None] = print) -> Evaluation:
+    """Evaluate every agent and the computed-torque yardstick in DFENV and DENV (paper protocol)."""
+    from sb3_slgail.agents import load_agent
+    from sb3_slgail.evaluation import ENVIRONMENTS, rollout, summarise_rollout
+
+    ev = Evaluation()
+    jobs = [(a.label, a.spec, str(a.folder)) for a in agents] + [(LABELS["computed_torque"], "computed_torque", "computed_torque")]
+    for label, spec, source in jobs:
+        loaded = load_agent(spec, label=label, env_id=ENV_ID)
+        entry = {}
+        for env, env_id in ENVIRONMENTS.items():
+            ro = rollout(loaded.policy, env_id, eval_seeds, loaded.env_kwargs, loaded.vec_normalize_path)
+            entry[env] = summarise_rollout(ro)
+            ev.rollouts.setdefault(label, {}).setdefault(env, ro)
+        ev.per_agent.setdefault(label, []).append(entry)
+        ev.sources.setdefault(label, []).append(source)
+        aae = np.array(entry["DFENV"]["aae"]["mean"]) * 1e3
+        echo(f"[evaluate] {label} ({source}): DFENV AAE {aae[0]:.1f} / {aae[1]:.1f} / {aae[2]:.1f} mm")
+    for label, entries in ev.per_agent.items():
+        ev.cells[label] = {env: aggregate_seeds([e[env] for e in entries]) for env in ENVIRONMENTS}
+    return ev
+
+
+def write_recording(path: Path, evaluation: Evaluation) -> Path:
+    """The evaluation episodes (first training seed, first evaluation seed) side by side in one Rerun file."""
+    from sb3_slgail import rerun_logging
+
+    prefixes = {(label, env): rerun_logging.entity_path(label, env)
+                for label, by_env in evaluation.rollouts.items() for env in by_env}
+    recording = rerun_logging.open_recording(str(path), blueprint=rerun_logging.rollout_blueprint(list(prefixes.values())))
+    for (label, env), prefix in prefixes.items():
+        rerun_logging.log_rollout(recording, prefix, evaluation.rollouts[label][env], label=f"{label} {env}")
+    recording.flush()
+    recording.disconnect()
+    return path
+
+
+def _versions() -> dict[str, str]:
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version(), "platform": platform.platform()}
+    for dist in ("sb3-slgail", "torch", "stable-baselines3", "sb3-contrib", "rl-zoo3", "imitation", "gymnasium",
+                 "numpy", "rerun-sdk"):
+        try:
+            out[dist] = md.version(dist)
+        except md.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+def _git_commit() -> dict[str, Any]:
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                               capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
+    if commit.returncode != 0:
+        return {"commit": None, "dirty": None}
+    return {"commit": commit.stdout.strip(), "dirty": bool(dirty.stdout.strip())}
+
+
+def _fmt_mm(values: Sequence[float]) -> str:
+    return " / ".join(f"{v * 1e3:.1f}" for v in values)
+
+
+def _comparison_table(cells: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """Our SL-GAIL (and every learned agent) against the paper's SL-GAIL column, cell by cell."""
+    from sb3_slgail.paper import PAPER_RESULTS
+
+    lines = ["| quantity | paper SL-GAIL | " + " | ".join(f"ours: {label}" for label in cells) + " |",
+             "|---|---|" + "---|" * len(cells)]
+    for env, metrics in (("DFENV", ("aae", "rmse", "aat")), ("DENV", ("aae", "rmse"))):
+        for metric in metrics:
+            names = ("1", "2", "3") if metric == "aat" else ("X", "Y", "Z")
+            for k, name in enumerate(names):
+                target = PAPER_RESULTS[env]["SL-GAIL"][metric][k]
+                row = [f"{env} {metric.upper()} {name}", f"{target:.4f}"]
+                for label in cells:
+                    value = cells[label][env][metric]["mean"][k]
+                    row.append(f"{value:.4f} {'✓' if value < target else '✗'}")
+                lines.append("| " + " | ".join(row) + " |")
+    return lines
+
+
+def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], *, mode: str,
+                 budget: Budget | None, seeds: Sequence[int], eval_seeds: Sequence[int],
+                 stage_walls: Mapping[str, float] | None = None, command: str = "", rerun: bool = True,
+                 echo: Callable[[str], None] = print) -> dict[str, Any]:
+    """Write results.json, report.md, the figures and the Rerun recording to ``out``; return the results."""
+    from sb3_slgail import plots
+    from sb3_slgail.evaluation import geometric_floor
+    from sb3_slgail.paper import PAPER_RESULTS
+    from sb3_slgail.tables import all_tables
+
+    out.mkdir(parents=True, exist_ok=True)
+    curves: dict[str, list[Curve]] = {}
+    for agent in agents:
+        curve = read_curve(agent.folder)
+        if curve is not None:
+            curves.setdefault(agent.label, []).append(curve)
+    training = training_summary(curves)
+    claims = verdicts(evaluation.cells, training)
+    floor = geometric_floor()
+
+    plots.plot_learning_curves({k: [(c.timesteps, c.returns) for c in v] for k, v in curves.items()},
+                               out / "fig5_learning_curves.png", title="Fig. 5 — learning curves (mean, band: min–max over seeds)")
+    learned = {k: v["DFENV"] for k, v in evaluation.rollouts.items()}
+    plots.plot_tracking(learned, out / "fig6_tracking_dfenv.png", title="Fig. 6 — DFENV, evaluation seed "
+                        f"{eval_seeds[0]}, first training seed")
+    plots.plot_dfenv_vs_denv(evaluation.cells, evaluation.rollouts, out / "fig7_9_dfenv_vs_denv.png", PAPER_RESULTS)
+
+    rerun_note = "not recorded (--no-rerun)"
+    if rerun:
+        rerun_note = (f"`rerun {out / 'replay.rrd'}` — every policy side by side (first training seed), DFENV and "
+                      f"DENV, evaluation seed {eval_seeds[0]}")
+        write_recording(out / "replay.rrd", evaluation)
+    results = {
+        "mode": mode,
+        "budget": None if budget is None else {"name": budget.name, "timesteps": budget.timesteps,
+                                               "eval_freq": budget.eval_freq, "demo_episodes": budget.demo_episodes},
+        "training_seeds": list(seeds), "evaluation_seeds": list(eval_seeds),
+        "agents": {label: evaluation.sources[label] for label in evaluation.sources},
+        "tables": evaluation.cells,
+        "per_agent": evaluation.per_agent,
+        "geometric_floor": floor.as_dict(),
+        "training": training,
+        "curves": {k: [c.as_dict() for c in v] for k, v in curves.items()},
+        "verdicts": claims,
+        "stage_wall_times_s": dict(stage_walls or {}),
+        "versions": _versions(),
+        "git": _git_commit(),
+        "command": command,
+        "written": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+    }
+    (out / "results.json").write_text(json.dumps(results, indent=1, default=float))
+
+    spread_note = ("Our cells: mean over training seeds ± the half-width of the 95 % Student-t interval over "
+                   "training seeds; with one training seed, over the evaluation seeds (0 in DFENV, which is "
+                   "deterministic).")
+    lines = [
+        f"# Reproduction report ({mode}{'' if budget is None else ', budget ' + budget.name})",
+        "",
+        f"Made by `{command}` at {results['written']}, commit {results['git']['commit']}"
+        f"{' (uncommitted changes)' if results['git']['dirty'] else ''}.",
+        f"Training seeds: {list(seeds)}; evaluation seeds: {list(eval_seeds)}. Evaluation: deterministic policy, "
+        "the paper's protocol (fixed start θ(0) = (0.3, 0.3, 0.8), paper reference, 3000 steps), DFENV and DENV.",
+        spread_note,
+        "",
+        "## Agents",
+        "",
+        *[f"- {label}: " + ", ".join(f"`{s}`" for s in sources) for label, sources in evaluation.sources.items()],
+        "",
+        all_tables(evaluation.cells, floor, spread="ci95"),
+        "## Ours against the paper's SL-GAIL column (✓: ours is lower, i.e. better)",
+        "",
+        *_comparison_table({k: v for k, v in evaluation.cells.items() if k != LABELS["computed_torque"]}),
+        "",
+        "## Training (Fig. 5)",
+        "",
+        "Convergence: first evaluation with 90 % of the way from the first to the final return (mean of the last "
+        "three evaluations); stability: std of the evaluation return from then on; mean over seeds.",
+        "",
+        "| algorithm | seeds | convergence (env steps) | (paper episodes) | post-convergence std | final return |",
+        "|---|---|---|---|---|---|",
+    ]
+    for label, row in training.items():
+        conv = row["convergence_step"]
+        lines.append(f"| {label} | {row['n_seeds']} | {'n/a' if conv is None else f'{conv:.0f}'} | "
+                     f"{'n/a' if conv is None else format(row['convergence_paper_episode'], '.1f')} | "
+                     f"{'n/a' if row['post_convergence_std'] is None else format(row['post_convergence_std'], '.2f')} | "
+                     f"{'n/a' if row['final_return'] is None else format(row['final_return'], '.1f')} |")
+    if not training:
+        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | |")
+    lines += ["", "## Verdicts on the paper's claims", "", *[f"- {text}" for text in claims.values()], "",
+              "## Figures", "",
+              "- `fig5_learning_curves.png` — evaluation return vs training steps (Fig. 5)",
+              "- `fig6_tracking_dfenv.png` — tip vs reference, error and torque in DFENV (Fig. 6)",
+              "- `fig7_9_dfenv_vs_denv.png` — errors in DFENV vs DENV and AAE per environment (Figs 7–9)",
+              f"- Rerun: {rerun_note}", ""]
+    if stage_walls:
+        lines += ["## Wall time per stage", "", "| stage | wall time (s) |", "|---|---|",
+                  *[f"| {name} | {wall:.0f} |" for name, wall in stage_walls.items()], ""]
+    lines += ["## Versions", "", *[f"- {k}: {v}" for k, v in results["versions"].items()], ""]
+    (out / "report.md").write_text("\n".join(lines))
+    echo(f"[report] wrote {out / 'report.md'} and {out / 'results.json'}")
+    return results

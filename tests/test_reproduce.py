@@ -1,0 +1,152 @@
+"""The reproduce pipeline: ``--budget smoke`` end to end, resumability, shipped-agent mode, the analysis."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sb3_slgail.reproduce.analysis import Curve, aggregate_seeds, ci95_halfwidth, convergence_step, verdicts
+from sb3_slgail.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS
+from sb3_slgail.reproduce.report import FILES
+
+ENV_ID = "PhantomOmniTracking-v0"
+
+
+def reproduce(*args: str, cwd: Path, timeout: int = 900) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sb3_slgail.reproduce", *args], cwd=cwd, text=True,
+                          capture_output=True, timeout=timeout, env={**os.environ, "OMP_NUM_THREADS": "1"})
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, subprocess.CompletedProcess]:
+    out = tmp_path_factory.mktemp("reproduce") / "smoke"
+    result = reproduce("--train", "--budget", "smoke", "--jobs", "2", "--output", str(out), cwd=out.parent)
+    assert result.returncode == 0, f"smoke run failed:\n{result.stdout[-4000:]}\n{result.stderr[-4000:]}"
+    return out, result
+
+
+def test_smoke_writes_every_file(smoke) -> None:
+    out, result = smoke
+    for name in FILES:
+        assert (out / name).is_file() and (out / name).stat().st_size > 0, name
+    for algo in ALGORITHMS:
+        assert (out / "runs" / "seed0" / algo / f"{ENV_ID}_1" / f"{ENV_ID}.zip").is_file()
+    assert (out / "demos" / "seed0" / "sb3_slgail_meta.json").is_file()
+    # progress: every stage announced and finished
+    for stage in ("sac/seed0", "recurrent_sac/seed0", "demonstrations/seed0", "sac_gail/seed0", "slgail/seed0"):
+        assert f"[done] {stage}" in result.stdout
+
+
+def test_every_table_cell_is_a_finite_number(smoke) -> None:
+    out, _ = smoke
+    report = (out / "report.md").read_text()
+    rows = [line for line in report.splitlines() if line.startswith("| ") and "ours:" in line.split("|")[1]]
+    table2 = report.split("## Table 2")[1].split("## Table 3")[0]
+    rows += [line for line in table2.splitlines() if re.match(r"\| (AAE|AAT|RMSE) ", line)]
+    assert len(rows) >= 9 + 2 * 5
+    for line in rows:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        numbers = [c for c in cells if re.match(r"^-?\d", c)]
+        assert numbers, line
+        for cell in numbers:
+            for value in re.findall(r"-?\d+\.\d+", cell):
+                assert math.isfinite(float(value)), line
+        assert "nan" not in line.lower() and "–" not in cells, line
+    results = json.loads((out / "results.json").read_text())
+    for label, by_env in results["tables"].items():
+        for env in ("DFENV", "DENV"):
+            for metric in ("aae", "rmse", "aat"):
+                assert np.all(np.isfinite(by_env[env][metric]["mean"])) and np.all(np.isfinite(by_env[env][metric]["ci95"]))
+    assert results["budget"]["name"] == "smoke" and results["git"]["commit"]
+    assert set(results["verdicts"]) == {"a", "b", "c", "d"}
+
+
+def test_computed_torque_row_matches_a_direct_evaluation(smoke) -> None:
+    from phantom_omni.controllers import ComputedTorqueController
+    from sb3_slgail.evaluation import evaluate_tracking
+
+    out, _ = smoke
+    results = json.loads((out / "results.json").read_text())
+    direct = evaluate_tracking(ComputedTorqueController(), seeds=results["evaluation_seeds"])
+    ours = results["tables"][LABELS["computed_torque"]]
+    for env in ("DFENV", "DENV"):
+        for metric in ("aae", "rmse", "aat"):
+            np.testing.assert_allclose(ours[env][metric]["mean"], direct[env][metric]["mean"], rtol=1e-9)
+
+
+def test_a_second_run_skips_finished_stages_and_shipped_mode_reads_the_zoo_layout(smoke, tmp_path: Path) -> None:
+    out, _ = smoke
+    again = reproduce("--train", "--budget", "smoke", "--output", str(out), "--no-rerun", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert again.stdout.count("[skip]") == 5 and "[start" not in again.stdout
+    # The pipeline's run folders are the zoo layout the shipped trained-agents/ folder uses.
+    shipped = tmp_path / "trained-agents"
+    for algo in ("sac", "slgail"):
+        shutil.copytree(out / "runs" / "seed0" / algo, shipped / algo)
+    result = reproduce("--agents", str(shipped), "--eval-seeds", "0", "--output", str(tmp_path / "shipped"),
+                       "--no-rerun", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-3000:]
+    tables = json.loads((tmp_path / "shipped" / "results.json").read_text())["tables"]
+    assert set(tables) == {"SAC", "SL-GAIL", LABELS["computed_torque"]}
+    empty = reproduce("--agents", str(tmp_path / "nothing"), "--eval-seeds", "0", "--output", str(tmp_path / "x"),
+                      "--no-rerun", cwd=tmp_path)
+    assert empty.returncode == 0 and "no shipped agents under" in empty.stderr
+    assert set(json.loads((tmp_path / "x" / "results.json").read_text())["tables"]) == {LABELS["computed_torque"]}
+
+
+def test_budgets_cover_every_algorithm_and_the_paper_counts_episodes() -> None:
+    for budget in BUDGETS.values():
+        assert set(budget.timesteps) == set(ALGORITHMS)
+    assert all(v == 300_000 for v in BUDGETS["paper"].timesteps.values())
+    assert "demonstrations:" not in " ".join(BUDGETS["smoke"].zoo_params("slgail"))
+    assert "sequence_length:8" in BUDGETS["smoke"].zoo_params("slgail")
+    assert "sequence_length:8" not in BUDGETS["smoke"].zoo_params("sac")
+
+
+def test_convergence_step_and_confidence_interval_by_hand() -> None:
+    curve = Curve(np.array([1.0, 2, 3, 4, 5, 6]) * 1000, np.array([-100.0, -50, -12, -9, -10, -11]))
+    # final = mean(-9, -10, -11) = -10; 90 % of the way from -100: -19 → first reached at step 3000
+    assert convergence_step(curve) == 3000
+    falling = Curve(np.array([1.0, 2, 3]), np.array([10.0, 0.0, 0.0]))
+    assert convergence_step(falling) == 2
+    values = np.array([[1.0, 2.0], [3.0, 2.0], [5.0, 2.0]])
+    np.testing.assert_allclose(ci95_halfwidth(values), [4.303 * 2.0 / math.sqrt(3), 0.0])
+    assert ci95_halfwidth(values[:1]).tolist() == [0.0, 0.0]
+
+
+def test_aggregate_uses_training_seeds_when_there_are_several() -> None:
+    def entry(v: float) -> dict:
+        cell = {"mean": [v, v, v], "std": [0, 0, 0], "per_seed": [[v, v, v], [v + 2, v + 2, v + 2]]}
+        return {"aae": cell, "rmse": cell, "aat": cell, "return": {"mean": v, "std": 0, "per_seed": [v, v + 2]}}
+
+    many = aggregate_seeds([entry(1.0), entry(3.0)])
+    assert many["aae"]["mean"] == [2.0] * 3 and many["aae"]["over"] == "training seeds" and many["aae"]["n"] == 2
+    one = aggregate_seeds([entry(1.0)])
+    assert one["aae"]["mean"] == [2.0] * 3 and one["aae"]["over"] == "evaluation seeds"
+
+
+def test_verdicts_follow_the_numbers() -> None:
+    def cell(aae_dfenv: float, aae_denv: float, aat: float) -> dict:
+        return {"DFENV": {"aae": {"mean": [aae_dfenv] * 3}, "aat": {"mean": [aat] * 3}},
+                "DENV": {"aae": {"mean": [aae_denv] * 3}}}
+
+    results = {"SAC": cell(0.01, 0.02, 1.0), "SAC-LSTM": cell(0.01, 0.015, 0.8), "SL-GAIL": cell(0.005, 0.0055, 0.3)}
+    training = {"SAC": {"post_convergence_std": 5.0, "convergence_step": 90_000},
+                "SAC-LSTM": {"post_convergence_std": 2.0, "convergence_step": 60_000},
+                "SL-GAIL": {"post_convergence_std": 1.0, "convergence_step": 30_000}}
+    claims = verdicts(results, training)
+    assert all("— holds" in claims[k] for k in "abcd"), claims
+    training["SL-GAIL"]["convergence_step"] = 90_000
+    results["SL-GAIL"] = cell(0.005, 0.01, 3.0)
+    claims = verdicts(results, training)
+    assert all("does not hold" in claims[k] for k in "bcd") and "10.0 paper episodes" not in claims["a"]
+    assert "not measurable" in verdicts({}, {})["a"]
