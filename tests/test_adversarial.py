@@ -175,3 +175,23 @@ def test_demonstrations_for_another_env_fail_before_training():
     demos = collect_demonstrations(PendulumExpert(), "Pendulum-v1", n_episodes=1)
     with pytest.raises(DemonstrationError, match="another env"):
         SACGAIL("MlpPolicy", "PhantomOmniTracking-v0", demonstrations=demos, buffer_size=100)
+
+
+def test_discriminator_logits_pass_the_next_observation_to_shaped_nets(demos):
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, reward_net_class=BasicShapedRewardNet,
+                    reward_net_kwargs={"reward_hid_sizes": (8,), "potential_hid_sizes": (8,)},
+                    learning_starts=10, buffer_size=100, policy_kwargs=dict(net_arch=[8]), seed=0)
+    obs = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, -1.0]], dtype=np.float32)
+    next_obs = obs[::-1].copy()
+    acts = [[0.5], [-1.0]]
+    with pytest.raises(ValueError, match="reads the next observation"):
+        model.discriminator_logits(obs, acts)
+    net = model.adversarial.reward_net
+    as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32))  # noqa: E731
+    with th.no_grad():
+        scaled = as_t(model.policy.scale_action(np.asarray(acts, dtype=np.float32)))
+        expected = net(as_t(obs), scaled, as_t(next_obs), th.zeros(2)).numpy()
+    np.testing.assert_allclose(model.discriminator_logits(obs, acts, next_obs), expected, rtol=1e-5)
+    assert not np.allclose(model.discriminator_logits(obs, acts, next_obs), model.discriminator_logits(obs, acts, obs))
+    with pytest.raises(ValueError, match="dones must have one entry"):
+        model.discriminator_logits(obs, acts, next_obs, dones=[0.0])

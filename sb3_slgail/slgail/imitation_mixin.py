@@ -11,7 +11,6 @@ import torch as th
 from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
 
 from sb3_slgail.common.divergence import DivergenceGuardMixin
-from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
 from sb3_slgail.files import CheckedFilesMixin
 from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch, RewardRelabellingMixin
 
@@ -101,6 +100,10 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
 
     def _load_expert(self) -> None:
         """Read and validate the demonstrations against the env's spaces (clear errors, before training)."""
+        # Imported here so that `python -m sb3_slgail.demonstrations` does not find its module already
+        # imported by the package (runpy's double-import warning).
+        from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
+
         if self.demonstrations is None:
             raise DemonstrationError(f"{type(self).__name__} needs demonstrations=... (a folder or a sequence of Trajectory)")
         trajectories = load_demonstrations(self.demonstrations, self._spaces_holder())
@@ -182,10 +185,24 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         self.demonstrations = str(demonstrations) if isinstance(demonstrations, os.PathLike) else demonstrations
         self._load_expert()
 
-    def discriminator_logits(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
-        """Logits f(s, a) for env-scale actions and raw observations (normalised like training)."""
+    def discriminator_logits(self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray | None = None,
+                             dones: np.ndarray | None = None) -> np.ndarray:
+        """Logits f(s, a, s', done) for env-scale actions and raw observations (normalised like training).
+
+        ``next_obs`` and ``dones`` matter only to reward nets that use them (e.g. imitation's
+        ``BasicShapedRewardNet``, whose potential shaping reads s'); such a net needs ``next_obs``.
+        """
+        uses_next = getattr(self.adversarial.reward_net, "use_next_state", False) or hasattr(self.adversarial.reward_net, "potential")
+        if next_obs is None and uses_next:
+            raise ValueError(f"{type(self.adversarial.reward_net).__name__} reads the next observation: pass next_obs")
         obs = self._normalize_expert_obs(np.asarray(obs, dtype=np.float32))
+        next_obs = obs if next_obs is None else self._normalize_expert_obs(np.asarray(next_obs, dtype=np.float32))
+        if next_obs.shape != obs.shape:
+            raise ValueError(f"next_obs must have the shape of obs {obs.shape}, got {next_obs.shape}")
+        dones = np.zeros(len(obs), dtype=np.float32) if dones is None else np.asarray(dones, dtype=np.float32).reshape(-1)
+        if len(dones) != len(obs):
+            raise ValueError(f"dones must have one entry per observation ({len(obs)}), got {len(dones)}")
         acts = self.policy.scale_action(np.clip(np.asarray(actions, dtype=np.float32), self.action_space.low, self.action_space.high))
         as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
         with th.no_grad():
-            return self.adversarial.logits(as_t(obs), as_t(acts), as_t(obs), th.zeros(len(obs), device=self.device)).cpu().numpy()
+            return self.adversarial.logits(as_t(obs), as_t(acts), as_t(next_obs), as_t(dones)).cpu().numpy()
