@@ -150,3 +150,34 @@ def test_verdicts_follow_the_numbers() -> None:
     claims = verdicts(results, training)
     assert all("does not hold" in claims[k] for k in "bcd") and "10.0 paper episodes" not in claims["a"]
     assert "not measurable" in verdicts({}, {})["a"]
+
+
+def test_an_interrupted_stage_resumes_from_its_checkpoint(tmp_path: Path) -> None:
+    import dataclasses
+    import signal
+    import time
+
+    from sb3_slgail.checkpoints import latest_checkpoint
+    from sb3_slgail.reproduce.analysis import read_curve
+    from sb3_slgail.reproduce.pipeline import plan, run_stages
+
+    budget = dataclasses.replace(BUDGETS["smoke"], timesteps={a: 600 for a in ALGORITHMS}, save_freq=200, eval_freq=100)
+    (stage,) = plan(tmp_path, budget, [0], algorithms=["sac"])
+    process = subprocess.Popen(stage.command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               env={**os.environ, "OMP_NUM_THREADS": "1"})
+    deadline = time.time() + 300
+    while (stage.work_folder is None or not stage.work_folder.exists() or latest_checkpoint(stage.work_folder) is None
+           or latest_checkpoint(stage.work_folder).num_timesteps < 200):
+        assert process.poll() is None and time.time() < deadline, "no checkpoint before the run ended"
+        time.sleep(0.2)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert not stage.done()
+    checkpoint_step = latest_checkpoint(stage.work_folder).num_timesteps
+    lines: list[str] = []
+    run_stages([stage], tmp_path, jobs=1, echo=lines.append)
+    assert f"[resume] sac/seed0 from its checkpoint at step {checkpoint_step}" in lines, lines
+    assert stage.done() and (stage.work_folder.parent / f"{stage.work_folder.name}.interrupted1").is_dir()
+    curve = read_curve(stage.work_folder)
+    assert curve is not None and curve.timesteps[0] == 100 and curve.timesteps[-1] == 600
+    assert np.all(np.diff(curve.timesteps) > 0)

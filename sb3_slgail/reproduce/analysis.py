@@ -79,18 +79,30 @@ class Curve:
 
 
 def read_curve(run_folder: Path) -> Curve | None:
-    """The learning curve of a zoo run folder (``evaluations.npz``, read without pickle), or ``None``."""
-    path = Path(run_folder) / "evaluations.npz"
-    if not path.exists():
+    """The learning curve of a zoo run folder (``evaluations.npz``, read without pickle), or ``None``.
+
+    A run resumed by the reproduce pipeline left its earlier part in ``<folder>.interrupted<k>``; those
+    evaluations come first (the resumed run's step counter continues theirs).
+    """
+    run_folder = Path(run_folder)
+    parts = sorted(run_folder.parent.glob(f"{run_folder.name}.interrupted*")) + [run_folder]
+    steps, returns = [], []
+    for folder in parts:
+        path = folder / "evaluations.npz"
+        if not path.exists():
+            continue
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                timesteps, results = np.asarray(data["timesteps"], float), np.asarray(data["results"], float)
+        except (OSError, ValueError, KeyError) as exc:
+            raise ValueError(f"cannot read the learning curve {path}: {type(exc).__name__}: {exc}") from exc
+        if len(timesteps):
+            keep = timesteps > (steps[-1][-1] if steps else -np.inf)
+            steps.append(timesteps[keep])
+            returns.append(results.reshape(len(timesteps), -1).mean(axis=1)[keep])
+    if not steps:
         return None
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            timesteps, results = np.asarray(data["timesteps"], float), np.asarray(data["results"], float)
-    except (OSError, ValueError, KeyError) as exc:
-        raise ValueError(f"cannot read the learning curve {path}: {type(exc).__name__}: {exc}") from exc
-    if len(timesteps) == 0:
-        return None
-    return Curve(timesteps, results.reshape(len(timesteps), -1).mean(axis=1))
+    return Curve(np.concatenate(steps), np.concatenate(returns))
 
 
 def convergence_step(curve: Curve, fraction: float = 0.9, final_window: int = 3) -> float | None:

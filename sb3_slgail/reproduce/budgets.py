@@ -36,6 +36,8 @@ class Budget:
     :param eval_episodes: episodes per periodic evaluation (``--eval-episodes``)
     :param demo_episodes: expert episodes collected from each SAC-LSTM for the GAIL stages
     :param eval_seeds: seeds of the final protocol evaluation of each agent (DENV disturbance draws)
+    :param save_freq: the zoo's atomic checkpoints (``--save-freq``, env steps; model, replay buffer and
+        statistics): an interrupted stage resumes from its newest one (-1: none, the stage restarts)
     :param params: extra zoo ``-params`` for every algorithm (``key:value`` strings)
     :param recurrent_params: extra ``-params`` for the recurrent algorithms
     :param gail_params: extra ``-params`` for the GAIL algorithms
@@ -48,6 +50,7 @@ class Budget:
     eval_episodes: int
     demo_episodes: int
     eval_seeds: tuple[int, ...] = (0, 1, 2)
+    save_freq: int = -1
     params: tuple[str, ...] = ()
     recurrent_params: tuple[str, ...] = ()
     gail_params: tuple[str, ...] = ()
@@ -84,6 +87,7 @@ BUDGETS: dict[str, Budget] = {
         eval_freq=2000,
         eval_episodes=2,
         demo_episodes=10,
+        save_freq=10_000,
         description="about an hour on 2 cores with --jobs 2, one seed",
     ),
     "paper": Budget(
@@ -92,6 +96,7 @@ BUDGETS: dict[str, Budget] = {
         eval_freq=3000,
         eval_episodes=3,
         demo_episodes=20,
+        save_freq=15_000,
         description="the paper's 100 episodes of 3000 steps per algorithm",
     ),
 }

@@ -4,7 +4,10 @@ Per seed: SAC and SAC-LSTM (``recurrent_sac``) are trained with the zoo's ``trai
 ``zoo_configs/`` entries; demonstrations are collected from that seed's SAC-LSTM (the paper's
 expert); SAC-GAIL and SL-GAIL are trained on them. Every training is its own process
 (``OMP_NUM_THREADS=1``), up to ``jobs`` at once, its output in ``logs/<stage>.log``. A stage whose result
-exists is skipped; an interrupted one is started again from scratch (its partial run folder is removed).
+exists is skipped; an interrupted training resumes from its newest atomic checkpoint (the zoo's
+``--save-freq`` and ``-i rl_model_<N>_steps.zip``: model, replay buffer, statistics, step counter), its
+old folder kept beside the new one as ``<env>_1.interrupted<k>`` (the learning curve is read from both);
+one without a checkpoint starts again.
 
 Layout under the run folder::
 
@@ -54,6 +57,24 @@ class Stage:
     total_steps: int | None = None
     monitor: Path | None = None
     after: list[str] = field(default_factory=list)
+    resumed_from: int = 0
+
+    def resume_command(self) -> list[str] | None:
+        """Move an interrupted run folder aside; the command that resumes its newest checkpoint (or ``None``)."""
+        from sb3_slgail.checkpoints import latest_checkpoint
+
+        if self.work_folder is None or not self.work_folder.exists():
+            return None
+        checkpoint = latest_checkpoint(self.work_folder)
+        if checkpoint is None or self.total_steps is None:
+            shutil.rmtree(self.work_folder)
+            return None
+        k = 1
+        while (aside := self.work_folder.with_name(f"{self.work_folder.name}.interrupted{k}")).exists():
+            k += 1
+        self.work_folder.rename(aside)
+        self.resumed_from = checkpoint.num_timesteps
+        return [*self.command, "-i", str(aside / Path(checkpoint.model).name)]
 
     def done(self) -> bool:
         return self.done_file.exists()
@@ -64,7 +85,7 @@ class Stage:
             return 0
         with self.monitor.open() as handle:
             rows = [line for line in handle if not line.startswith("#")]
-        return sum(int(float(row["l"])) for row in csv.DictReader(rows) if row.get("l"))
+        return self.resumed_from + sum(int(float(row["l"])) for row in csv.DictReader(rows) if row.get("l"))
 
 
 def _train_stage(root: Path, algo: str, seed: int, budget: Budget) -> Stage:
@@ -75,7 +96,7 @@ def _train_stage(root: Path, algo: str, seed: int, budget: Budget) -> Stage:
     command = [sys.executable, "-c", _TRAIN, "--algo", algo, "--env", ENV_ID, "-n", str(budget.timesteps[algo]),
                "--seed", str(seed), "-f", str((root / "runs" / f"seed{seed}").resolve()), "--num-threads", "1",
                "--eval-freq", str(budget.eval_freq), "--eval-episodes", str(budget.eval_episodes),
-               "--log-interval", "-1"]
+               "--log-interval", "-1", "--save-freq", str(budget.save_freq)]
     if params:
         command += ["-params", *params]
     if budget.env_kwargs:
@@ -138,11 +159,15 @@ def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds:
             while ready and len(running) < jobs:
                 stage = ready.pop(0)
                 pending.remove(stage)
+                command = stage.command
                 if stage.work_folder is not None and stage.work_folder.exists():
-                    echo(f"[restart] {stage.name}: removing the unfinished {stage.work_folder}")
-                    shutil.rmtree(stage.work_folder)
-                log = (logs / f"{stage.name.replace('/', '_')}.log").open("w")
-                process = subprocess.Popen(stage.command, stdout=log, stderr=subprocess.STDOUT, env=env)
+                    command = stage.resume_command() or stage.command
+                    if stage.resumed_from:
+                        echo(f"[resume] {stage.name} from its checkpoint at step {stage.resumed_from}")
+                    else:
+                        echo(f"[restart] {stage.name}: no checkpoint in the unfinished run, starting again")
+                log = (logs / f"{stage.name.replace('/', '_')}.log").open("a")
+                process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env)
                 running[stage.name] = (stage, process, time.time())
                 steps = f", {stage.total_steps} steps" if stage.total_steps else ""
                 echo(f"[start {total - len(pending)}/{total}] {stage.name}{steps} (log: {log.name})")
