@@ -315,9 +315,14 @@ def export(algo: str, name: str, seed: int, to: Path, tag: str = "", command: st
 
     record_path = RESULTS / f"{algo}{tag}__{name}__seed{seed}.json"
     final = CHECKPOINTS / f"{record_path.stem}.final"
+    if not (final / "model.zip").exists() and (CHECKPOINTS / record_path.stem / "model.zip").exists():
+        final = CHECKPOINTS / record_path.stem  # a run stopped early: its newest checkpoint (at its last evaluation)
     if not (final / "model.zip").exists() or not record_path.exists():
         raise SystemExit(f"no finished agent for {algo}{tag}/{name}/seed {seed}: expected {final / 'model.zip'} and {record_path}")
     record = json.loads(record_path.read_text())
+    if not record.get("complete"):
+        record = json.loads((final / "record.json").read_text())
+        record["budget"] = record["curve"][-1]["step"]
     env_id = "PhantomOmniTracking-v0"
     run = to / ZOO_NAMES[algo] / f"{env_id}_{seed + 1}"
     params = run / env_id

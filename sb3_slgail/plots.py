@@ -39,7 +39,7 @@ def color(label: str) -> str:
 
 def plot_learning_curves(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]], path: Path,
                          paper_episode_steps: int = 3000, title: str = "") -> Path:
-    """Fig. 5: evaluation return vs env steps, mean over seeds with the min–max band across seeds.
+    """Fig. 5: evaluation reward per step vs env steps, mean over seeds with the min–max band across seeds.
 
     :param curves: per algorithm, one ``(timesteps, returns)`` per seed
     :param path: PNG to write
@@ -57,7 +57,7 @@ def plot_learning_curves(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndar
         if len(runs) > 1:
             ax.fill_between(steps, values.min(0), values.max(0), color=color(label), alpha=0.2, lw=0)
     ax.set_xlabel("training env steps")
-    ax.set_ylabel("evaluation return (env reward, deterministic policy)")
+    ax.set_ylabel("evaluation reward per step (env reward, deterministic)")
     top = ax.secondary_xaxis("top", functions=(lambda s: s / paper_episode_steps, lambda e: e * paper_episode_steps))
     top.set_xlabel(f"paper episodes ({paper_episode_steps} steps)")
     ax.grid(True, alpha=0.3)

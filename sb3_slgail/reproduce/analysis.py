@@ -6,9 +6,10 @@ Definitions (stated in the report too):
   agent's value is its mean over the evaluation seeds) ± the half-width of a Student-t 95 %
   confidence interval over training seeds. With one training seed, the interval is over the
   evaluation seeds instead (0 in DFENV, which is deterministic).
-* **Learning curve**: the deterministic return of the zoo's periodic evaluations (``evaluations.npz``)
-  against env steps, on the training episode design, with the env's own reward (the GAIL algorithms
-  never learn from it).
+* **Learning curve**: the env reward per step (return / episode length) of the periodic deterministic
+  evaluations (the zoo's ``evaluations.npz``) against env steps, with the env's own reward (the GAIL
+  algorithms never learn from it); per step, so that runs evaluated on episodes of different lengths
+  (the zoo's 500-step training episodes, the recipe's 3000-step protocol) share one scale.
 * **Convergence step** (Fig. 5's claim, verdict b): the first evaluation at which the curve has made
   90 % of its way from its first value to its final value (mean of the last three evaluations), in
   env steps and in the paper's 3000-step episodes.
@@ -69,7 +70,7 @@ def aggregate_seeds(per_seed: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 @dataclass
 class Curve:
-    """Evaluation returns of one training run: ``timesteps`` (n,) and ``returns`` (n,) (mean over episodes)."""
+    """Evaluations of one training run: ``timesteps`` (n,) and ``returns`` (n,): env reward per step, mean over episodes."""
 
     timesteps: np.ndarray
     returns: np.ndarray
@@ -94,12 +95,14 @@ def read_curve(run_folder: Path) -> Curve | None:
         try:
             with np.load(path, allow_pickle=False) as data:
                 timesteps, results = np.asarray(data["timesteps"], float), np.asarray(data["results"], float)
+                lengths = np.asarray(data["ep_lengths"], float) if "ep_lengths" in data else np.ones_like(results)
         except (OSError, ValueError, KeyError) as exc:
             raise ValueError(f"cannot read the learning curve {path}: {type(exc).__name__}: {exc}") from exc
         if len(timesteps):
             keep = timesteps > (steps[-1][-1] if steps else -np.inf)
+            per_step = (results / np.maximum(lengths, 1)).reshape(len(timesteps), -1).mean(axis=1)
             steps.append(timesteps[keep])
-            returns.append(results.reshape(len(timesteps), -1).mean(axis=1)[keep])
+            returns.append(per_step[keep])
     if not steps:
         return None
     return Curve(np.concatenate(steps), np.concatenate(returns))
@@ -161,15 +164,16 @@ def verdicts(results: Mapping[str, Mapping[str, Any]], training: Mapping[str, Ma
         out["a"] = "(a) LSTM stabilises training: not measurable here (SAC or SAC-LSTM has too few evaluations)."
     else:
         holds = "holds" if s_lstm < s_sac else "does not hold"
-        out["a"] = (f"(a) LSTM stabilises training — {holds}: the evaluation return's standard deviation after "
-                    f"convergence is {s_lstm:.2f} for SAC-LSTM vs {s_sac:.2f} for SAC.")
+        out["a"] = (f"(a) LSTM stabilises training — {holds}: the standard deviation of the evaluation reward per "
+                    f"step after convergence is {s_lstm:.3f} for SAC-LSTM vs {s_sac:.3f} for SAC.")
     gail = training.get("SL-GAIL", {})
     e_gail, e_lstm = gail.get("convergence_step"), lstm.get("convergence_step")
     if e_gail is None or e_lstm is None:
         out["b"] = "(b) GAIL speeds convergence: not measurable here (SL-GAIL or SAC-LSTM has too few evaluations)."
     else:
         holds = "holds" if e_gail < e_lstm else "does not hold"
-        out["b"] = (f"(b) GAIL speeds convergence — {holds}: SL-GAIL's return reaches 90 % of its final value at "
+        out["b"] = (f"(b) GAIL speeds convergence — {holds}: SL-GAIL's evaluation reward reaches 90 % of its way to "
+                    f"its final value at "
                     f"{e_gail:.0f} steps ({e_gail / PAPER_EPISODE_STEPS:.1f} paper episodes) vs {e_lstm:.0f} "
                     f"({e_lstm / PAPER_EPISODE_STEPS:.1f}) for SAC-LSTM; the paper says about 20 vs more than 100 "
                     f"episodes.")

@@ -231,23 +231,24 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         "",
         "## Training (Fig. 5)",
         "",
-        "Convergence: first evaluation with 90 % of the way from the first to the final return (mean of the last "
-        "three evaluations); stability: std of the evaluation return from then on; mean over seeds.",
+        "Curves: env reward per step of the periodic deterministic evaluations. Convergence: first evaluation with "
+        "90 % of the way from the first to the final value (mean of the last three evaluations); stability: std "
+        "of the curve from then on; mean over seeds.",
         "",
-        "| algorithm | seeds | convergence (env steps) | (paper episodes) | post-convergence std | final return |",
+        "| algorithm | seeds | convergence (env steps) | (paper episodes) | post-convergence std | final reward/step |",
         "|---|---|---|---|---|---|",
     ]
     for label, row in training.items():
         conv = row["convergence_step"]
         lines.append(f"| {label} | {row['n_seeds']} | {'n/a' if conv is None else f'{conv:.0f}'} | "
                      f"{'n/a' if conv is None else format(row['convergence_paper_episode'], '.1f')} | "
-                     f"{'n/a' if row['post_convergence_std'] is None else format(row['post_convergence_std'], '.2f')} | "
-                     f"{'n/a' if row['final_return'] is None else format(row['final_return'], '.1f')} |")
+                     f"{'n/a' if row['post_convergence_std'] is None else format(row['post_convergence_std'], '.3f')} | "
+                     f"{'n/a' if row['final_return'] is None else format(row['final_return'], '.3f')} |")
     if not training:
         lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | |")
     lines += ["", "## Verdicts on the paper's claims", "", *[f"- {text}" for text in claims.values()], "",
               "## Figures", "",
-              "- `fig5_learning_curves.png` — evaluation return vs training steps (Fig. 5)",
+              "- `fig5_learning_curves.png` — evaluation reward per step vs training steps (Fig. 5)",
               "- `fig6_tracking_dfenv.png` — tip vs reference, error and torque in DFENV (Fig. 6)",
               "- `fig7_9_dfenv_vs_denv.png` — errors in DFENV vs DENV and AAE per environment (Figs 7–9)",
               f"- Rerun: {rerun_note}", ""]
