@@ -153,6 +153,7 @@ def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds:
     walls: dict[str, float] = {}
     total = len(pending)
     last_report = time.time()
+    seen: dict[str, tuple[int, float]] = {}
     try:
         while pending or running:
             ready = [s for s in pending if all(dep in finished for dep in s.after)]
@@ -189,10 +190,12 @@ def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds:
                 last_report = time.time()
                 for stage, _, started in running.values():
                     if stage.total_steps:
-                        steps = stage.steps_done()
-                        rate = steps / max(time.time() - started, 1e-9)
-                        eta = (stage.total_steps - steps) / rate if rate > 0 else float("nan")
-                        eta_s = _fmt_duration(eta) if rate > 0 else "?"
+                        # The rate since the previous report: the first steps (before learning starts) are fast.
+                        steps, now = stage.steps_done(), time.time()
+                        before_steps, before_time = seen.get(stage.name, (stage.resumed_from, started))
+                        seen[stage.name] = (steps, now)
+                        rate = (steps - before_steps) / max(now - before_time, 1e-9)
+                        eta_s = _fmt_duration((stage.total_steps - steps) / rate) if rate > 0 else "?"
                         echo(f"  {stage.name}: {steps}/{stage.total_steps} steps, {rate:.1f} steps/s, ETA {eta_s}")
             if not running and pending and not any(all(d in finished for d in s.after) for s in pending):
                 raise StageError(f"stages {[s.name for s in pending]} wait for stages that are not planned")
