@@ -75,7 +75,7 @@ def main() -> None:
              "| algorithm | env steps/s | baseline | ratio | target |", "|---|---|---|---|---|"]
     for base, gail in pairs:
         lines.append(f"| {base} | {medians[base]:.1f} | – | – | – |")
-        lines.append(f"| {gail} | {medians[gail]:.1f} | {base} | {ratios[gail]:.2f} | ≥ 0.85 |")
+        lines.append(f"| {gail} | {medians[gail]:.1f} | {base} | {ratios[gail]:.3f} | ≥ 0.85 |")
     report = "\n".join(lines) + "\n"
     print(report)
     RESULTS.mkdir(parents=True, exist_ok=True)
