@@ -1,0 +1,17 @@
+!!python/object/apply:collections.OrderedDict
+- - - algo
+    - slgail
+  - - env
+    - PhantomOmniTracking-v0
+  - - env_kwargs
+    - initial_noise: 0.05
+      max_episode_steps: 500
+      random_reference_phase: true
+      reward: negative_distance
+      start_near_reference: true
+  - - seed
+    - 0
+  - - n_timesteps
+    - 60000
+  - - trained_with
+    - benchmarks/recipe.py
