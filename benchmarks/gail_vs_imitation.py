@@ -127,6 +127,7 @@ def main() -> None:
     results.update({"expert_return": expert, "random_return": RANDOM_RETURN, "threshold": threshold,
                     "steps": args.steps, "eval_every": args.eval_every})
     runs = results.setdefault("runs", {})
+    results.setdefault("commands", []).append("python benchmarks/gail_vs_imitation.py " + " ".join(sys.argv[1:]))
     for seed in args.seeds:
         for config in args.configs:
             print(f"[{config} seed {seed}] training {args.steps} steps", flush=True)
@@ -150,7 +151,8 @@ def report(results: dict[str, Any]) -> None:
     import matplotlib.pyplot as plt
 
     lines = ["# SACGAIL vs imitation's GAIL(gen_algo=SAC), Pendulum-v1", "",
-             "Command: `python benchmarks/gail_vs_imitation.py` (settings in its docstring).",
+             "Commands (settings in the script's docstring; runs of the same name replace earlier ones):",
+             *[f"`{c}`" for c in results.get("commands", [])], "",
              f"Expert return {results['expert_return']:.0f}, random {results['random_return']:.0f}; target "
              f"(90 % of the gap) {results['threshold']:.0f}. Evaluation: deterministic, 5 episodes, every "
              f"{results['eval_every']} env steps. Load average at the end: "

@@ -146,6 +146,7 @@ def training_summary(curves: Mapping[str, Sequence[Curve]]) -> dict[str, dict[st
             "convergence_paper_episode": None if step is None else step / PAPER_EPISODE_STEPS,
             "post_convergence_std": _mean_or_none([post_convergence_std(c) for c in runs]),
             "final_return": _mean_or_none([float(c.returns[-3:].mean()) for c in runs]),
+            "trained_steps": _mean_or_none([float(c.timesteps[-1]) for c in runs]),
             "n_seeds": len(runs),
         }
     return summary

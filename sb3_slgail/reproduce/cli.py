@@ -42,7 +42,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)
-    from sb3_slgail.reproduce.pipeline import StageError, plan, run_stages
+    from sb3_slgail.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
     from sb3_slgail.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
 
     command = "python -m sb3_slgail.reproduce " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
@@ -58,7 +58,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         print(f"[reproduce] budget {budget.name} ({budget.description}); seeds {seeds}; run folder {out}", flush=True)
         try:
             stages = plan(out, budget, seeds, args.algorithms)
-            walls = run_stages(stages, out, jobs=args.jobs, echo=lambda m: print(m, flush=True))
+            run_stages(stages, out, jobs=args.jobs, echo=lambda m: print(m, flush=True))
+            walls = stage_wall_times(out)
         except (StageError, ValueError) as exc:
             sys.exit(f"error: {exc}")
         agents = pipeline_agents(out, seeds, args.algorithms)

@@ -19,6 +19,7 @@ Layout under the run folder::
 from __future__ import annotations
 
 import csv
+import json
 import os
 import shutil
 import subprocess
@@ -30,7 +31,7 @@ from typing import Callable, Sequence
 
 from sb3_slgail.reproduce.budgets import ALGORITHMS, GAIL_ALGORITHMS, Budget
 
-__all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "StageError"]
+__all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "stage_wall_times", "StageError"]
 
 ENV_ID = "PhantomOmniTracking-v0"
 
@@ -134,6 +135,25 @@ def _fmt_duration(seconds: float) -> str:
     return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m" if seconds >= 3600 else f"{seconds // 60}m{seconds % 60:02d}s"
 
 
+STAGE_TIMES = "stage_times.json"
+"""Wall time of every stage that ran, kept in the run folder across invocations (skipped stages keep theirs)."""
+
+
+def _record_wall_time(root: Path, name: str, seconds: float) -> None:
+    path = root / STAGE_TIMES
+    times = json.loads(path.read_text()) if path.exists() else {}
+    times[name] = round(seconds, 1)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(times, indent=1))
+    tmp.replace(path)
+
+
+def stage_wall_times(root: Path) -> dict[str, float]:
+    """Wall time (s) of every stage that has finished in the run folder ``root``."""
+    path = root / STAGE_TIMES
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
 def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds: float = 20.0,
                echo: Callable[[str], None] = print) -> dict[str, float]:
     """Run the stages not yet done, up to ``jobs`` at once; returns each stage's wall time (s).
@@ -186,6 +206,7 @@ def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds:
                                      f"{logs / (name.replace('/', '_') + '.log')} ends with:\n{tail}")
                 finished.add(name)
                 echo(f"[done] {name} in {_fmt_duration(walls[name])}")
+                _record_wall_time(root, name, walls[name])
             if running and time.time() - last_report >= poll_seconds:
                 last_report = time.time()
                 for stage, _, started in running.values():

@@ -235,18 +235,22 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         "90 % of the way from the first to the final value (mean of the last three evaluations); stability: std "
         "of the curve from then on; mean over seeds.",
         "",
-        "| algorithm | seeds | convergence (env steps) | (paper episodes) | post-convergence std | final reward/step |",
-        "|---|---|---|---|---|---|",
+        "| algorithm | seeds | trained steps | convergence (env steps) | (paper episodes) | post-convergence std | final reward/step |",
+        "|---|---|---|---|---|---|---|",
     ]
     for label, row in training.items():
         conv = row["convergence_step"]
-        lines.append(f"| {label} | {row['n_seeds']} | {'n/a' if conv is None else f'{conv:.0f}'} | "
+        lines.append(f"| {label} | {row['n_seeds']} | {row['trained_steps']:.0f} | {'n/a' if conv is None else f'{conv:.0f}'} | "
                      f"{'n/a' if conv is None else format(row['convergence_paper_episode'], '.1f')} | "
                      f"{'n/a' if row['post_convergence_std'] is None else format(row['post_convergence_std'], '.3f')} | "
                      f"{'n/a' if row['final_return'] is None else format(row['final_return'], '.3f')} |")
     if not training:
-        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | |")
-    lines += ["", "## Verdicts on the paper's claims", "", *[f"- {text}" for text in claims.values()], "",
+        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | | |")
+    caution = []
+    if len({row["trained_steps"] for row in training.values()}) > 1:
+        caution = ["", "Caution: the algorithms were trained for different numbers of steps (column *trained steps*), "
+                   "so verdicts (a) and (b) compare curves of different lengths."]
+    lines += ["", "## Verdicts on the paper's claims", "", *[f"- {text}" for text in claims.values()], *caution, "",
               "## Figures", "",
               "- `fig5_learning_curves.png` — evaluation reward per step vs training steps (Fig. 5)",
               "- `fig6_tracking_dfenv.png` — tip vs reference, error and torque in DFENV (Fig. 6)",
