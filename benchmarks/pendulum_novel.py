@@ -4,7 +4,9 @@
 
 ``PendulumNoVel-v1`` is registered by ``rl_zoo3.import_envs``; its observation is (cos θ, sin θ) only, so a
 policy must infer the velocity from the history. Each (algorithm, seed) run trains for ``--steps`` steps,
-then returns the mean return of ``--eval-episodes`` deterministic episodes, and is written to
+records a learning curve (5 deterministic episodes every 10k steps, wall time included; its training
+time includes these evaluations), then returns the mean return of ``--eval-episodes`` deterministic
+episodes, and is written to
 ``benchmarks/results/pendulum_novel/<algo>_seed<k>.json`` (so runs can be made one at a time); the summary
 ``benchmarks/results/pendulum_novel.{json,md}`` gathers every run file present. Target (issue 3):
 RecurrentSAC median ≥ −250 at 50k steps (rl-zoo's RecurrentPPO: −218 ± 140 at 100k steps).
@@ -30,6 +32,7 @@ import rl_zoo3.import_envs  # noqa: E402,F401  (registers PendulumNoVel-v1)
 import torch as th  # noqa: E402
 from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.base_class import BaseAlgorithm  # noqa: E402
+from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 from stable_baselines3.common.evaluation import evaluate_policy  # noqa: E402
 from stable_baselines3.common.monitor import Monitor  # noqa: E402
 
@@ -56,17 +59,41 @@ MAKERS: Dict[str, Callable[..., BaseAlgorithm]] = {
 }
 
 
-def run(algo: str, seed: int, steps: int, eval_episodes: int) -> Dict[str, Any]:
-    """Train one (algorithm, seed) and evaluate it deterministically."""
+class LearningCurve(BaseCallback):
+    """Every ``every`` steps: the mean return of ``n_episodes`` deterministic episodes (own eval env, seeded)."""
+
+    def __init__(self, every: int, n_episodes: int, seed: int, label: str):
+        super().__init__()
+        self.every, self.n_episodes, self.label = every, n_episodes, label
+        self.eval_env = Monitor(gym.make(ENV_ID))
+        self.eval_env.reset(seed=20_000 + seed)
+        self.points: list = []
+        self.start = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps % self.every == 0:
+            mean_return, _ = evaluate_policy(self.model, self.eval_env, n_eval_episodes=self.n_episodes, deterministic=True)
+            self.points.append({"step": self.num_timesteps, "mean_return": float(mean_return),
+                                "wall_time": time.perf_counter() - self.start})
+            print(f"[{self.label}] step {self.num_timesteps}: return {mean_return:.1f} "
+                  f"({self.points[-1]['wall_time']:.0f} s)", flush=True)
+        return True
+
+
+def run(algo: str, seed: int, steps: int, eval_episodes: int, curve_every: int = 10_000) -> Dict[str, Any]:
+    """Train one (algorithm, seed), recording a learning curve (5 episodes every ``curve_every`` steps),
+    then evaluate it deterministically on ``eval_episodes`` episodes."""
     hyperparameters = HYPERPARAMETERS[algo]
     model = MAKERS[algo](gym.make(ENV_ID), seed=seed, **hyperparameters)
+    curve = LearningCurve(curve_every, 5, seed, f"{algo} seed {seed}")
     start = time.perf_counter()
-    model.learn(steps)
+    model.learn(steps, callback=curve)
     train_seconds = time.perf_counter() - start
     eval_env = Monitor(gym.make(ENV_ID))
     eval_env.reset(seed=10_000 + seed)
     mean_return, std_return = evaluate_policy(model, eval_env, n_eval_episodes=eval_episodes, deterministic=True)
     return {
+        "curve": curve.points,
         "algo": algo,
         "seed": seed,
         "steps": steps,
@@ -80,7 +107,7 @@ def run(algo: str, seed: int, steps: int, eval_episodes: int) -> Dict[str, Any]:
 
 def summarise(run_dir: Path, output: Path) -> None:
     """Gather every run file into ``output.{json,md}``: per (algorithm, steps), the median over seeds."""
-    runs = [json.loads(path.read_text()) for path in sorted(run_dir.glob("*.json"))]
+    runs = [json.loads(path.read_text()) for path in sorted(run_dir.glob("*_seed*_*.json"))]
     groups: Dict[str, list] = {}
     for record in runs:
         groups.setdefault(f"{record['algo']} @ {record['steps']} steps", []).append(record)
@@ -116,6 +143,7 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--steps", type=int, default=50_000)
     parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--curve-every", type=int, default=10_000, help="learning-curve evaluation interval (steps)")
     parser.add_argument("--output", type=Path, default=RESULTS / "pendulum_novel")
     args = parser.parse_args()
     th.set_num_threads(1)
@@ -124,7 +152,7 @@ def main() -> None:
     run_dir.mkdir(parents=True, exist_ok=True)
     for seed in args.seeds:
         for algo in args.algos:
-            record = run(algo, seed, args.steps, args.eval_episodes)
+            record = run(algo, seed, args.steps, args.eval_episodes, args.curve_every)
             (run_dir / f"{algo}_seed{seed}_{args.steps}.json").write_text(json.dumps(record, indent=2) + "\n")
             print(f"{algo} seed {seed}: {record['mean_return']:.1f} ± {record['std_return']:.1f} "
                   f"after {args.steps} steps ({record['train_seconds'] / 60:.1f} min)", flush=True)

@@ -112,12 +112,14 @@ PROTOCOL_KEYS = ("max_episode_steps", "random_reference_phase", "start_near_refe
 
 
 def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demonstrations: str | None = None,
-            tag: str = "") -> dict[str, Any]:
+            tag: str = "", algo_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
     """Train one (config, seed) and return its learning curve; writes the JSON as it goes.
 
     The GAIL algorithms learn from ``demonstrations`` (a folder) and the discriminator only; the env
     reward of the configuration is logged and evaluated, never learned from. ``tag`` names the run
-    apart from others of the same (algo, config, seed), e.g. the demonstration source.
+    apart from others of the same (algo, config, seed), e.g. the demonstration source; ``algo_kwargs``
+    override the configuration's algorithm arguments (e.g. a GAIL variant's ``gradient_penalty``) and
+    are recorded in the result's ``settings``.
     """
     import numpy as np
     import torch
@@ -129,7 +131,8 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
     from sb3_slgail.evaluation import evaluate_tracking
 
     torch.set_num_threads(1)
-    cfg = CONFIGS[name]
+    cfg = copy.deepcopy(CONFIGS[name])
+    cfg["algo_kwargs"].update(algo_kwargs or {})
     path = RESULTS / f"{algo}{tag}__{name}__seed{seed}.json"
     env_kwargs = cfg["env_kwargs"]
     eval_kwargs = {k: v for k, v in env_kwargs.items() if k not in PROTOCOL_KEYS}
@@ -159,7 +162,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
         record.setdefault("resumed_at", []).append(model.num_timesteps)
         print(f"[{name} seed {seed}] resumed at step {model.num_timesteps} from {checkpoint}", flush=True)
     else:
-        model = algo_cls(policy, venv, seed=seed, verbose=0, device="cpu", **{**cfg["algo_kwargs"], **extra})
+        model = algo_cls(policy, venv, seed=seed, verbose=0, device="cpu", **{**extra, **cfg["algo_kwargs"]})
     start = time.time() - (record["curve"][-1]["wall_time"] if record["curve"] else 0.0)
 
     def save_checkpoint() -> None:
@@ -330,7 +333,7 @@ def export(algo: str, name: str, seed: int, to: Path, tag: str = "", command: st
     params.mkdir(parents=True)
     shutil.copy2(final / "model.zip", run / f"{env_id}.zip")
     cfg = record["settings"]
-    hyper = OrderedDict(sorted({**cfg["algo_kwargs"], **_algos()[algo][2], "n_timesteps": record["budget"],
+    hyper = OrderedDict(sorted({**_algos()[algo][2], **cfg["algo_kwargs"], "n_timesteps": record["budget"],
                                 "policy": _algos()[algo][1], "env_kwargs": cfg["env_kwargs"]}.items()))
     if record.get("demonstrations"):
         hyper["demonstrations"] = str(record["demonstrations"])
@@ -368,6 +371,8 @@ def main(argv: list[str] | None = None) -> None:
     run.add_argument("--algo", default="sac", choices=list(ALGOS))
     run.add_argument("--demonstrations", default=None, help="demonstration folder (GAIL algorithms)")
     run.add_argument("--tag", default="", help="suffix of the algorithm's name in results (e.g. _ct for computed-torque demonstrations)")
+    run.add_argument("--algo-kwargs", type=json.loads, default=None,
+                     help='JSON algorithm arguments overriding the configuration\'s, e.g. \'{"gradient_penalty": 10}\' (needs --tag)')
     run.add_argument("--jobs", type=int, default=1)
     exp = sub.add_parser("export", help="copy finished agents into the zoo layout (trained-agents/)")
     exp.add_argument("--configs", nargs="+", required=True)
@@ -391,13 +396,17 @@ def main(argv: list[str] | None = None) -> None:
             for seed in args.seeds:
                 export(args.algo, c, seed, args.to, args.tag, args.train_command)
         return
+    if args.algo_kwargs is not None and not isinstance(args.algo_kwargs, dict):
+        sys.exit(f"--algo-kwargs must be a JSON object, got {args.algo_kwargs!r}")
+    if args.algo_kwargs and not args.tag:
+        sys.exit("--algo-kwargs changes the configuration: give the run a --tag to keep its results apart")
     unknown = [c for c in args.configs if c not in CONFIGS]
     if unknown:
         sys.exit(f"unknown configuration(s) {unknown}; known: {sorted(CONFIGS)}")
     jobs = [(c, s) for s in args.seeds for c in args.configs if not _done(args.algo + args.tag, c, s, args.steps)]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(run_one, c, s, args.steps, args.eval_every, args.algo, args.demonstrations, args.tag)
-                   for c, s in jobs]
+        futures = [pool.submit(run_one, c, s, args.steps, args.eval_every, args.algo, args.demonstrations, args.tag,
+                               args.algo_kwargs) for c, s in jobs]
         for f in futures:
             f.result()
     report()

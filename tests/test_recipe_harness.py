@@ -1,0 +1,57 @@
+"""The recipe harness's command line (``benchmarks/recipe.py``): argument checks and override merging."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def recipe():
+    spec = importlib.util.spec_from_file_location("recipe_harness", ROOT / "benchmarks" / "recipe.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["recipe_harness"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_algo_kwargs_need_a_tag(recipe):
+    with pytest.raises(SystemExit, match="--tag"):
+        recipe.main(["run", "--algo", "sac", "--configs", "vecnorm_exp_short", "--algo-kwargs", '{"gamma": 0.9}'])
+
+
+def test_algo_kwargs_must_be_an_object(recipe):
+    with pytest.raises(SystemExit, match="JSON object"):
+        recipe.main(["run", "--configs", "vecnorm_exp_short", "--algo-kwargs", "[1, 2]", "--tag", "_x"])
+
+
+def test_unknown_configuration_is_named(recipe):
+    with pytest.raises(SystemExit, match="no_such_config"):
+        recipe.main(["run", "--configs", "no_such_config"])
+
+
+def test_algo_kwargs_override_the_configuration(recipe, tmp_path, monkeypatch):
+    """The override reaches the algorithm's constructor; CONFIGS stays as it was."""
+    seen: dict = {}
+
+    class Stop(Exception):
+        pass
+
+    class FakeAlgo:
+        def __init__(self, policy, env, **kwargs):
+            seen.update(kwargs)
+            raise Stop
+
+    monkeypatch.setattr(recipe, "RESULTS", tmp_path)
+    monkeypatch.setattr(recipe, "CHECKPOINTS", tmp_path / "checkpoints")
+    monkeypatch.setattr(recipe, "_algos", lambda: {"sac": (FakeAlgo, "MlpPolicy", {"learning_rate": 1.0})})
+    before = dict(recipe.CONFIGS["vecnorm_exp_short"]["algo_kwargs"])
+    with pytest.raises(Stop):
+        recipe.run_one("vecnorm_exp_short", 0, 100, 50, "sac", tag="_g9", algo_kwargs={"gamma": 0.9, "learning_rate": 2.0})
+    assert seen["gamma"] == 0.9 and seen["learning_rate"] == 2.0 and seen["batch_size"] == 256
+    assert recipe.CONFIGS["vecnorm_exp_short"]["algo_kwargs"] == before
