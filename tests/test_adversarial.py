@@ -146,6 +146,7 @@ def test_shaped_reward_net_works(demos):
         ({"demonstrations": None}, DemonstrationError, "needs demonstrations"),
         ({"reward_form": "nope"}, ValueError, "reward_form"),
         ({"disc_train_freq": 0}, ValueError, "disc_train_freq"),
+        ({"disc_batch_size": 0}, ValueError, "disc_batch_size"),
         ({"reward_net_class": th.nn.Linear}, ValueError, "RewardNet"),
     ],
 )
@@ -157,18 +158,20 @@ def test_bad_arguments(demos, kwargs, error, message, algo):
         model.learn(10)
 
 
-def test_slgail_disc_batch_must_hold_whole_windows(demos):
-    with pytest.raises(ValueError, match="multiple of sequence_length"):
-        SLGAIL("MlpLstmPolicy", "Pendulum-v1", demonstrations=demos, disc_batch_size=100, buffer_size=100)
-
-
-def test_slgail_generator_batches_drop_padding(demos):
+def test_slgail_generator_batches_are_single_stored_transitions(demos):
+    """The discriminator's generator side: exactly ``disc_batch_size`` transitions (any size, not whole
+    windows), each one the buffer holds, with its own next observation."""
     model = SLGAIL("MlpLstmPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=10, buffer_size=1000,
-                   policy_kwargs=dict(net_arch=[16]), seed=0)
-    model.learn(230)  # one 200-step episode plus 30 steps: windows near the write head get padded
-    batch = model._generator_batch(256)
-    assert batch.observations.ndim == 2 and len(batch.observations) == len(batch.actions) == len(batch.dones)
-    assert len(batch.actions) <= 256
+                   disc_batch_size=100, policy_kwargs=dict(net_arch=[16]), seed=0)
+    model.learn(230)  # one 200-step episode plus 30 steps
+    batch = model._generator_batch(100)
+    assert batch.observations.shape == (100, 3) and batch.actions.shape == (100, 1) and batch.dones.shape == (100,)
+    buffer = model.replay_buffer
+    stored = {tuple(np.round(row, 5)): i for i, row in enumerate(buffer.observations[: buffer.pos, 0])}
+    for obs, act, next_obs in zip(batch.observations.numpy(), batch.actions.numpy(), batch.next_observations.numpy()):
+        i = stored[tuple(np.round(obs, 5))]
+        np.testing.assert_allclose(act, buffer.actions[i, 0], atol=1e-6)
+        np.testing.assert_allclose(next_obs, buffer.next_observations[i, 0], atol=1e-6)
 
 
 def test_demonstrations_for_another_env_fail_before_training():

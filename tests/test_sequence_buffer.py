@@ -147,6 +147,29 @@ def test_sample_draws_batch_size_transitions_as_windows():
     assert batch.burn_in_observations.shape == (8, 2, 3) and batch.hidden_states.shape == (8, *STATE_SHAPE)
 
 
+def test_sample_transitions_draws_single_stored_transitions_of_any_count():
+    """Flat transitions for a discriminator: any count, each a stored (obs, action, next obs) of one env,
+    from the stored rows only (here the buffer has wrapped once), normalised when an env is given."""
+    buffer = make_buffer(rows=30, n_envs=2, sequence_length=4)
+    simulate(buffer, 45, [[7, 3]] * 2, [["terminated"]] * 2, False, np.random.default_rng(0))
+    np.random.seed(0)
+    batch = buffer.sample_transitions(101)
+    assert batch.observations.shape == (101, 3) and batch.actions.shape == (101, 2) and batch.dones.shape == (101, 1)
+    obs = batch.observations.numpy()
+    env, t = obs[:, 0].astype(int), obs[:, 1].astype(int)
+    assert set(env) == {0, 1} and t.min() >= 45 - 30 and t.max() <= 44  # only what the buffer still holds
+    rows = t % 30
+    np.testing.assert_array_equal(batch.actions.numpy(), buffer.actions[rows, env])
+    np.testing.assert_array_equal(batch.next_observations.numpy(), obs + [0, 0.5, 0])
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), clip_obs=100.0)
+    venv.obs_rms.mean, venv.obs_rms.var = np.array([1.0, 2.0, 3.0]), np.array([4.0, 9.0, 16.0])
+    np.random.seed(0)
+    normalised = buffer.sample_transitions(101, env=venv).observations.numpy()
+    np.testing.assert_allclose(normalised, (obs - [1.0, 2.0, 3.0]) / np.sqrt(np.array([4.0, 9.0, 16.0]) + venv.epsilon), rtol=1e-5)
+    with pytest.raises(ValueError, match="empty"):
+        make_buffer().sample_transitions(4)
+
+
 def test_zero_seeding_stores_no_states_and_samples_none():
     buffer = make_buffer(sequence_length=2, store_hidden_states=False)
     simulate(buffer, 12, [[3]], [["terminated"]], False, np.random.default_rng(0))

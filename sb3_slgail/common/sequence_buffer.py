@@ -8,6 +8,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_slgail.common.recurrent_types import SequenceReplayBufferSamples
@@ -167,6 +168,18 @@ class SequenceReplayBuffer(ReplayBuffer):
         starts = np.random.randint(0, self.size(), size=n_windows)
         env_indices = np.random.randint(0, self.n_envs, size=n_windows)
         return self.get_windows(starts, env_indices, env)
+
+    def sample_transitions(self, batch_size: int, env: Optional[VecNormalize] = None) -> ReplayBufferSamples:
+        """
+        ``batch_size`` single transitions drawn uniformly among the stored ones (SB3's ``ReplayBuffer.sample``):
+        no windows, padding or states, for consumers that see transitions one at a time (a discriminator).
+
+        :param batch_size: Number of transitions (any positive number)
+        :param env: ``VecNormalize`` env to normalise observations and rewards with, if any
+        """
+        if self.size() == 0:
+            raise ValueError("cannot sample from an empty SequenceReplayBuffer")
+        return ReplayBuffer.sample(self, batch_size, env)
 
     def get_windows(
         self, starts: np.ndarray, env_indices: np.ndarray, env: Optional[VecNormalize] = None

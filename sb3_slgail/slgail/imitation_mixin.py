@@ -53,13 +53,14 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
+        if disc_batch_size < 1:
+            raise ValueError(f"disc_batch_size must be >= 1, got {disc_batch_size}")
         if n_disc_updates < 0:
             raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
         if disc_train_freq < 1:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
         if not (isinstance(reward_net_class, type) and issubclass(reward_net_class, RewardNet)):
             raise ValueError(f"reward_net_class must be a subclass of imitation's RewardNet, got {reward_net_class!r}")
-        self._check_generator_arguments(disc_batch_size, kwargs)
         self.demonstrations = str(demonstrations) if isinstance(demonstrations, os.PathLike) else demonstrations
         self.reward_net_class = reward_net_class
         self.reward_net_kwargs = dict(DEFAULT_REWARD_NET_KWARGS if reward_net_kwargs is None else reward_net_kwargs)
@@ -74,9 +75,6 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         super().__init__(policy, env, replay_buffer_class=buffer_class, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
         if _init_setup_model and self.demonstrations is not None:
             self._load_expert()
-
-    def _check_generator_arguments(self, disc_batch_size: int, generator_kwargs: dict[str, Any]) -> None:
-        """Reject adversarial settings the generator cannot serve (override per generator)."""
 
     @staticmethod
     def _check_buffer_class(replay_buffer_class: type | None, default: type) -> type:
@@ -136,18 +134,15 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         return batch._replace(rewards=rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype))
 
     def _generator_batch(self, n: int) -> ExpertBatch:
-        """Up to ``n`` generator transitions from the replay buffer, flat, as the discriminator sees them.
+        """``n`` generator transitions from the replay buffer, flat, as the discriminator sees them.
 
-        Sequence batches (windows with a ``mask``) are flattened and their padding dropped.
+        A sequence buffer gives single transitions drawn uniformly (``sample_transitions``), not windows:
+        the discriminator scores transitions one at a time, and windows would cost their bookkeeping
+        (episode cuts, stored states, burn-in) for nothing and over-weight no step.
         """
-        batch = self.replay_buffer.sample_raw(n, env=self._vec_normalize_env)
-        obs, acts, next_obs, dones = batch.observations, batch.actions, batch.next_observations, batch.dones
-        mask = getattr(batch, "mask", None)
-        if mask is None:
-            return ExpertBatch(obs, acts, next_obs, dones.reshape(-1))
-        valid = mask.reshape(-1) > 0
-        flat = lambda x: x.reshape(-1, *x.shape[2:])[valid]  # noqa: E731
-        return ExpertBatch(flat(obs), flat(acts), flat(next_obs), dones.reshape(-1)[valid])
+        sample = getattr(self.replay_buffer, "sample_transitions", None) or self.replay_buffer.sample_raw
+        batch = sample(n, env=self._vec_normalize_env)
+        return ExpertBatch(batch.observations, batch.actions, batch.next_observations, batch.dones.reshape(-1))
 
     def _train_discriminator(self, gradient_steps: int) -> None:
         self._gen_steps_since_disc += gradient_steps

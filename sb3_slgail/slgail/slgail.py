@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
 from sb3_slgail.recurrent_sac import RecurrentSAC
 from sb3_slgail.slgail.adversarial import RewardRelabellingMixin
@@ -31,8 +29,8 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param reward_net_class: discriminator network, any imitation ``RewardNet`` subclass
     :param reward_net_kwargs: its keyword arguments (default: one hidden layer of 256)
     :param disc_learning_rate: discriminator learning rate (Table A2: 1e-3)
-    :param disc_batch_size: transitions per discriminator update (each side); a multiple of
-        ``sequence_length``, since generator transitions are drawn as windows (padding dropped)
+    :param disc_batch_size: transitions per discriminator update (each side); generator transitions are
+        drawn one at a time from the sequence buffer (``sample_transitions``), so any size works
     :param n_disc_updates: discriminator updates each time it is trained
     :param disc_train_freq: train the discriminator every this many generator gradient steps
     :param gradient_penalty: weight of the discriminator's gradient penalty (0: none)
@@ -42,8 +40,3 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     """
 
     default_replay_buffer_class = RelabellingSequenceReplayBuffer
-
-    def _check_generator_arguments(self, disc_batch_size: int, generator_kwargs: dict[str, Any]) -> None:
-        sequence_length = generator_kwargs.get("sequence_length", 16)
-        if disc_batch_size % sequence_length:
-            raise ValueError(f"disc_batch_size ({disc_batch_size}) must be a multiple of sequence_length ({sequence_length})")
