@@ -88,6 +88,14 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "physical_negdist_short_utd2": _config(
         {"reward": "negative_distance", "observation_scale": "physical", **SHORT_EPISODES}, gamma=0.98, gradient_steps=2
     ),
+    # The same factors around the VecNormalize + exp winner.
+    "vecnorm_exp_full": _config({"reward": "exp"}, normalize=True, gamma=0.98),
+    "vecnorm_exp_short_g099": _config({"reward": "exp", **SHORT_EPISODES}, normalize=True),
+    "vecnorm_exp_short_g095": _config({"reward": "exp", **SHORT_EPISODES}, normalize=True, gamma=0.95),
+    "vecnorm_exp_short_utd2": _config({"reward": "exp", **SHORT_EPISODES}, normalize=True, gamma=0.98, gradient_steps=2),
+    "vecnorm_exp_short_tf4": _config({"reward": "exp", **SHORT_EPISODES}, normalize=True, gamma=0.98, train_freq=4,
+                                     gradient_steps=4),
+    "vecnorm_exp_short_torque": _config({"reward": "exp", "torque_penalty": 0.1, **SHORT_EPISODES}, normalize=True, gamma=0.98),
 }
 
 ALGOS = ("sac", "recurrent_sac", "sac_gail", "slgail")
