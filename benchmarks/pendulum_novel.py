@@ -120,6 +120,8 @@ def summarise(run_dir: Path, output: Path) -> None:
         }
         for key, group in sorted(groups.items())
     }
+    for key, group in sorted(groups.items()):
+        summary[key]["curve_median"] = _curve_median([r.get("curve", []) for r in group])
     output.with_suffix(".json").write_text(json.dumps({"env": ENV_ID, "summary": summary, "runs": runs}, indent=2) + "\n")
     rows = "\n".join(
         f"| {key} | {', '.join(map(str, s['seeds']))} | {', '.join(f'{x:.0f}' for x in s['mean_returns'])} "
@@ -133,8 +135,20 @@ def summarise(run_dir: Path, output: Path) -> None:
         "Mean return of deterministic evaluation episodes after training. Target: RecurrentSAC median ≥ −250 "
         "at 50k steps (rl-zoo RecurrentPPO: −218 ± 140 at 100k).\n\n"
         "| run | seeds | mean return per seed | median | train minutes |\n|---|---|---|---|---|\n"
-        f"{rows}\n"
+        f"{rows}\n\n"
+        "Learning curves (5 deterministic episodes per point; median over seeds):\n\n"
+        + "\n".join(f"- {key}: " + "; ".join(f"{p['step'] // 1000}k: {p['median']:.0f} (n={p['n']})" for p in s["curve_median"])
+                    for key, s in summary.items()) + "\n"
     )
+
+
+def _curve_median(curves: list) -> list:
+    """Per curve step, the median over the runs that reached it (and how many did)."""
+    by_step: Dict[int, list] = {}
+    for curve in curves:
+        for point in curve:
+            by_step.setdefault(int(point["step"]), []).append(point["mean_return"])
+    return [{"step": step, "median": float(np.median(values)), "n": len(values)} for step, values in sorted(by_step.items())]
 
 
 def main() -> None:
