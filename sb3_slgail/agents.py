@@ -21,7 +21,7 @@ from typing import Any
 
 from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
 
-__all__ = ["ALGORITHM_PATHS", "LoadedAgent", "load_agent", "algorithm_class"]
+__all__ = ["ALGORITHM_PATHS", "LoadedAgent", "load_agent", "algorithm_class", "zoo_env_kwargs"]
 
 ALGORITHM_PATHS: dict[str, str] = {
     "a2c": "stable_baselines3:A2C",
@@ -81,7 +81,7 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
         run_dir, zip_path = path, path / zip_name
         config = run_dir / env_id / "config.yml"
         if config.exists():
-            env_kwargs = _zoo_env_kwargs(config)
+            env_kwargs = zoo_env_kwargs(config)
     else:
         run_dir, zip_path = path.parent, path
     if not zip_path.exists():
@@ -106,7 +106,7 @@ def _check_vecnormalize(path: Path, model: Any) -> None:
         )
 
 
-def _zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
+def zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
     """``env_kwargs`` from an rl-zoo ``config.yml``, read without executing any YAML python tag."""
     import yaml
 

@@ -38,33 +38,47 @@ def color(label: str) -> str:
 
 
 def plot_learning_curves(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]], path: Path,
-                         paper_episode_steps: int = 3000, title: str = "") -> Path:
+                         paper_episode_steps: int = 3000, title: str = "",
+                         rewards: Mapping[str, str] | None = None) -> Path:
     """Fig. 5: evaluation reward per step vs env steps, mean over seeds with the min–max band across seeds.
 
     :param curves: per algorithm, one ``(timesteps, returns)`` per seed
     :param path: PNG to write
     :param paper_episode_steps: steps of one paper episode (the secondary x axis)
+    :param title: figure title
+    :param rewards: per algorithm, the env reward its curves are scored with; algorithms with different
+        rewards are drawn in separate panels (their scales differ), each panel's y axis naming its reward
     """
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for label, runs in curves.items():
-        runs = [(np.asarray(t, float), np.asarray(r, float)) for t, r in runs if len(t)]
-        if not runs:
-            continue
-        n = min(len(t) for t, _ in runs)
-        steps = runs[0][0][:n]
-        values = np.array([r[:n] for _, r in runs])
-        ax.plot(steps, values.mean(0), color=color(label), label=f"{label} (n={len(runs)})", lw=1.8)
-        if len(runs) > 1:
-            ax.fill_between(steps, values.min(0), values.max(0), color=color(label), alpha=0.2, lw=0)
-    ax.set_xlabel("training env steps")
-    ax.set_ylabel("evaluation reward per step (env reward, deterministic)")
-    top = ax.secondary_xaxis("top", functions=(lambda s: s / paper_episode_steps, lambda e: e * paper_episode_steps))
-    top.set_xlabel(f"paper episodes ({paper_episode_steps} steps)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right")
+    rewards = dict(rewards or {})
+    groups: dict[str, list[str]] = {}
+    for label in curves:
+        groups.setdefault(rewards.get(label, ""), []).append(label)
+    if not groups:
+        groups = {"": []}
+    fig, axes = plt.subplots(1, len(groups), figsize=(8 if len(groups) == 1 else 5.5 * len(groups), 4.8), squeeze=False,
+                             layout="constrained")
+    for ax, (reward, labels) in zip(axes[0], sorted(groups.items())):
+        for label in labels:
+            runs = [(np.asarray(t, float), np.asarray(r, float)) for t, r in curves[label] if len(t)]
+            if not runs:
+                continue
+            n = min(len(t) for t, _ in runs)
+            steps = runs[0][0][:n]
+            values = np.array([r[:n] for _, r in runs])
+            ax.plot(steps, values.mean(0), color=color(label), label=f"{label} (n={len(runs)})", lw=1.8)
+            if len(runs) > 1:
+                ax.fill_between(steps, values.min(0), values.max(0), color=color(label), alpha=0.2, lw=0)
+        ax.set_xlabel("training env steps")
+        ax.set_ylabel("evaluation reward per step (deterministic)")
+        if reward:
+            ax.set_title(f"env reward: {reward}", fontsize=10)
+        top = ax.secondary_xaxis("top", functions=(lambda s: s / paper_episode_steps, lambda e: e * paper_episode_steps))
+        top.set_xlabel(f"paper episodes ({paper_episode_steps} steps)")
+        ax.grid(True, alpha=0.3)
+        if labels:
+            ax.legend(loc="lower right")
     if title:
-        ax.set_title(title)
-    fig.tight_layout()
+        fig.suptitle(title)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path

@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sb3_slgail.reproduce.analysis import Curve, aggregate_seeds, ci95_halfwidth, convergence_step, verdicts
+from sb3_slgail.reproduce.analysis import (Curve, aggregate_seeds, ci95_halfwidth, convergence_step, read_curve,
+                                          training_summary, verdicts)
 from sb3_slgail.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS
 from sb3_slgail.reproduce.report import FILES
 
@@ -150,6 +151,47 @@ def test_verdicts_follow_the_numbers() -> None:
     claims = verdicts(results, training)
     assert all("does not hold" in claims[k] for k in "bcd") and "10.0 paper episodes" not in claims["a"]
     assert "not measurable" in verdicts({}, {})["a"]
+
+
+def _zoo_run(folder: Path, reward: str | None, returns: list[float]) -> Path:
+    from collections import OrderedDict
+
+    import yaml
+
+    (folder / ENV_ID).mkdir(parents=True)
+    config = OrderedDict([("n_timesteps", 3000)] + ([] if reward is None else [("env_kwargs", {"reward": reward})]))
+    (folder / ENV_ID / "config.yml").write_text(yaml.dump(config))  # as rl_zoo3 writes it
+    steps = np.arange(1, len(returns) + 1) * 1000
+    np.savez(folder / "evaluations.npz", timesteps=steps, results=np.array(returns)[:, None] * 500,
+             ep_lengths=np.full((len(returns), 1), 500))
+    return folder
+
+
+def test_curves_know_their_reward_and_different_rewards_are_not_compared(tmp_path: Path) -> None:
+    from PIL import Image
+
+    from sb3_slgail import plots
+
+    sac = read_curve(_zoo_run(tmp_path / "sac", "exp", [0.1, 0.6, 0.8, 0.8, 0.8]))
+    lstm = read_curve(_zoo_run(tmp_path / "lstm", "negative_distance", [-9.0, -3.0, -1.0, -1.1, -0.9]))
+    default = read_curve(_zoo_run(tmp_path / "default", None, [0.0, 0.5, 0.9, 1.0, 0.95]))
+    assert (sac.reward, lstm.reward, default.reward) == ("exp", "negative_distance", "exp")
+    np.testing.assert_allclose(sac.returns, [0.1, 0.6, 0.8, 0.8, 0.8])  # per step
+    (tmp_path / "bare").mkdir()
+    np.savez(tmp_path / "bare" / "evaluations.npz", timesteps=[1, 2], results=[[1.0], [2.0]])
+    assert read_curve(tmp_path / "bare").reward == "unknown"
+
+    training = training_summary({"SAC": [sac], "SAC-LSTM": [lstm], "SL-GAIL": [lstm]})
+    assert training["SAC"]["reward"] == "exp" and training["SAC-LSTM"]["reward"] == "negative_distance"
+    assert "not measurable" in verdicts({}, training)["a"] and "different rewards" in verdicts({}, training)["a"]
+    assert training_summary({"SAC": [sac, lstm]})["SAC"]["reward"] == "mixed (exp, negative_distance)"
+    same = training_summary({"SAC": [sac], "SAC-LSTM": [default]})
+    assert "— " in verdicts({}, same)["a"] and "not measurable" not in verdicts({}, same)["a"]
+
+    curves = {k: [(c.timesteps, c.returns)] for k, c in (("SAC", sac), ("SAC-LSTM", lstm))}
+    one = plots.plot_learning_curves(curves, tmp_path / "one.png")
+    two = plots.plot_learning_curves(curves, tmp_path / "two.png", rewards={"SAC": "exp", "SAC-LSTM": "negative_distance"})
+    assert Image.open(two).size[0] > Image.open(one).size[0]  # one panel per reward
 
 
 def test_an_interrupted_stage_resumes_from_its_checkpoint(tmp_path: Path) -> None:

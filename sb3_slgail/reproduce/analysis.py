@@ -28,7 +28,7 @@ import numpy as np
 
 from sb3_slgail.reproduce.budgets import PAPER_EPISODE_STEPS
 
-__all__ = ["Curve", "read_curve", "aggregate_seeds", "convergence_step", "post_convergence_std", "verdicts",
+__all__ = ["Curve", "read_curve", "run_reward", "aggregate_seeds", "convergence_step", "post_convergence_std", "verdicts",
            "ci95_halfwidth"]
 
 METRICS = ("aae", "rmse", "aat")
@@ -70,13 +70,30 @@ def aggregate_seeds(per_seed: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 @dataclass
 class Curve:
-    """Evaluations of one training run: ``timesteps`` (n,) and ``returns`` (n,): env reward per step, mean over episodes."""
+    """Evaluations of one training run: ``timesteps`` (n,) and ``returns`` (n,): env reward per step, mean over episodes.
+
+    ``reward`` names the env reward the evaluations were scored with (the run's ``env_kwargs["reward"]``):
+    curves scored with different rewards are on different scales and are never compared with each other.
+    """
 
     timesteps: np.ndarray
     returns: np.ndarray
+    reward: str = "unknown"
 
-    def as_dict(self) -> dict[str, list[float]]:
-        return {"timesteps": self.timesteps.tolist(), "returns": self.returns.tolist()}
+    def as_dict(self) -> dict[str, Any]:
+        return {"timesteps": self.timesteps.tolist(), "returns": self.returns.tolist(), "reward": self.reward}
+
+
+def run_reward(run_folder: Path) -> str:
+    """The env reward a zoo run folder was trained and evaluated with: ``env_kwargs["reward"]`` of its
+    ``<env>/config.yml`` (the env's default ``"exp"`` when the config sets none), ``"unknown"`` without a config."""
+    from sb3_slgail.agents import zoo_env_kwargs
+
+    configs = sorted(Path(run_folder).glob("*/config.yml"))
+    if not configs:
+        return "unknown"
+    reward = zoo_env_kwargs(configs[0]).get("reward", "exp")
+    return reward if isinstance(reward, str) else type(reward).__name__
 
 
 def read_curve(run_folder: Path) -> Curve | None:
@@ -105,7 +122,7 @@ def read_curve(run_folder: Path) -> Curve | None:
             returns.append(per_step[keep])
     if not steps:
         return None
-    return Curve(np.concatenate(steps), np.concatenate(returns))
+    return Curve(np.concatenate(steps), np.concatenate(returns), run_reward(run_folder))
 
 
 def convergence_step(curve: Curve, fraction: float = 0.9, final_window: int = 3) -> float | None:
@@ -148,8 +165,14 @@ def training_summary(curves: Mapping[str, Sequence[Curve]]) -> dict[str, dict[st
             "final_return": _mean_or_none([float(c.returns[-3:].mean()) for c in runs]),
             "trained_steps": _mean_or_none([float(c.timesteps[-1]) for c in runs]),
             "n_seeds": len(runs),
+            "reward": _common_reward(runs),
         }
     return summary
+
+
+def _common_reward(runs: Sequence[Curve]) -> str:
+    rewards = sorted({c.reward for c in runs})
+    return rewards[0] if len(rewards) == 1 else "mixed (" + ", ".join(rewards) + ")"
 
 
 def _fmt(value: float | None, spec: str = ".1f") -> str:
@@ -161,8 +184,12 @@ def verdicts(results: Mapping[str, Mapping[str, Any]], training: Mapping[str, Ma
     out: dict[str, str] = {}
     sac, lstm = training.get("SAC", {}), training.get("SAC-LSTM", {})
     s_sac, s_lstm = sac.get("post_convergence_std"), lstm.get("post_convergence_std")
+    r_sac, r_lstm = sac.get("reward", "unknown"), lstm.get("reward", "unknown")
     if s_sac is None or s_lstm is None:
         out["a"] = "(a) LSTM stabilises training: not measurable here (SAC or SAC-LSTM has too few evaluations)."
+    elif r_sac != r_lstm or r_sac.startswith("mixed"):
+        out["a"] = (f"(a) LSTM stabilises training: not measurable here — the curves are scored with different "
+                    f"rewards (SAC: {r_sac}, SAC-LSTM: {r_lstm}), so their spreads are on different scales.")
     else:
         holds = "holds" if s_lstm < s_sac else "does not hold"
         out["a"] = (f"(a) LSTM stabilises training — {holds}: the standard deviation of the evaluation reward per "

@@ -177,7 +177,8 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
     floor = geometric_floor()
 
     plots.plot_learning_curves({k: [(c.timesteps, c.returns) for c in v] for k, v in curves.items()},
-                               out / "fig5_learning_curves.png", title="Fig. 5 — learning curves (mean, band: min–max over seeds)")
+                               out / "fig5_learning_curves.png", title="Fig. 5 — learning curves (mean, band: min–max over seeds)",
+                               rewards={label: entry["reward"] for label, entry in training.items()})
     learned = {k: v["DFENV"] for k, v in evaluation.rollouts.items()}
     plots.plot_tracking(learned, out / "fig6_tracking_dfenv.png", title="Fig. 6 — DFENV, evaluation seed "
                         f"{eval_seeds[0]}, first training seed")
@@ -235,20 +236,24 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         "90 % of the way from the first to the final value (mean of the last three evaluations); stability: std "
         "of the curve from then on; mean over seeds.",
         "",
-        "| algorithm | seeds | trained steps | convergence (env steps) | (paper episodes) | post-convergence std | final reward/step |",
-        "|---|---|---|---|---|---|---|",
+        "| algorithm | seeds | trained steps | env reward | convergence (env steps) | (paper episodes) | post-convergence std | final reward/step |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for label, row in training.items():
         conv = row["convergence_step"]
-        lines.append(f"| {label} | {row['n_seeds']} | {row['trained_steps']:.0f} | {'n/a' if conv is None else f'{conv:.0f}'} | "
+        lines.append(f"| {label} | {row['n_seeds']} | {row['trained_steps']:.0f} | `{row['reward']}` | {'n/a' if conv is None else f'{conv:.0f}'} | "
                      f"{'n/a' if conv is None else format(row['convergence_paper_episode'], '.1f')} | "
                      f"{'n/a' if row['post_convergence_std'] is None else format(row['post_convergence_std'], '.3f')} | "
                      f"{'n/a' if row['final_return'] is None else format(row['final_return'], '.3f')} |")
     if not training:
-        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | | |")
+        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | | | |")
     caution = []
+    if len({row["reward"] for row in training.values()}) > 1:
+        caution += ["", "Caution: the algorithms' curves are scored with different env rewards (column *env reward*), "
+                    "so their rewards per step and spreads are not comparable across rewards; Fig. 5 draws one panel "
+                    "per reward. Convergence steps are relative to each curve's own start and end."]
     if len({row["trained_steps"] for row in training.values()}) > 1:
-        caution = ["", "Caution: the algorithms were trained for different numbers of steps (column *trained steps*), "
+        caution += ["", "Caution: the algorithms were trained for different numbers of steps (column *trained steps*), "
                    "so verdicts (a) and (b) compare curves of different lengths."]
     lines += ["", "## Verdicts on the paper's claims", "", *[f"- {text}" for text in claims.values()], *caution, "",
               "## Figures", "",
