@@ -183,7 +183,12 @@ def test_curves_know_their_reward_and_different_rewards_are_not_compared(tmp_pat
 
     training = training_summary({"SAC": [sac], "SAC-LSTM": [lstm], "SL-GAIL": [lstm]})
     assert training["SAC"]["reward"] == "exp" and training["SAC-LSTM"]["reward"] == "negative_distance"
-    assert "not measurable" in verdicts({}, training)["a"] and "different rewards" in verdicts({}, training)["a"]
+    # different rewards: the spread after convergence is compared relative to each curve's rise
+    # SAC: converged at 3000 (0.8 ≥ 0.1 + 0.9·0.7), std(0.8, 0.8, 0.8) = 0 → 0; SAC-LSTM: std(-1, -1.1, -0.9) / 8
+    assert training["SAC"]["relative_spread"] == pytest.approx(0.0)
+    assert training["SAC-LSTM"]["relative_spread"] == pytest.approx(np.std([-1.0, -1.1, -0.9]) / 8.0)
+    claim = verdicts({}, training)["a"]
+    assert "different rewards" in claim and "does not hold" in claim and "fraction of each curve's rise" in claim, claim
     assert training_summary({"SAC": [sac, lstm]})["SAC"]["reward"] == "mixed (exp, negative_distance)"
     same = training_summary({"SAC": [sac], "SAC-LSTM": [default]})
     assert "— " in verdicts({}, same)["a"] and "not measurable" not in verdicts({}, same)["a"]

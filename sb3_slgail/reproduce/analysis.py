@@ -14,7 +14,8 @@ Definitions (stated in the report too):
   90 % of its way from its first value to its final value (mean of the last three evaluations), in
   env steps and in the paper's 3000-step episodes.
 * **Stability** (verdict a): the standard deviation of the evaluation return after the convergence
-  step, mean over seeds.
+  step, mean over seeds; when SAC and SAC-LSTM were scored with different env rewards, that standard
+  deviation as a fraction of each curve's rise (|final − first|), which does not depend on the reward's scale.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ import numpy as np
 
 from sb3_slgail.reproduce.budgets import PAPER_EPISODE_STEPS
 
-__all__ = ["Curve", "read_curve", "run_reward", "aggregate_seeds", "convergence_step", "post_convergence_std", "verdicts",
+__all__ = ["Curve", "read_curve", "run_reward", "aggregate_seeds", "convergence_step", "post_convergence_std",
+           "relative_spread", "verdicts",
            "ci95_halfwidth"]
 
 METRICS = ("aae", "rmse", "aat")
@@ -148,6 +150,14 @@ def post_convergence_std(curve: Curve) -> float | None:
     return float(after.std()) if len(after) >= 2 else None
 
 
+def relative_spread(curve: Curve, final_window: int = 3) -> float | None:
+    """:func:`post_convergence_std` as a fraction of the curve's rise ``|final − first|``: free of the reward's
+    scale, so curves scored with different rewards can be compared (None if undefined)."""
+    std = post_convergence_std(curve)
+    rise = abs(float(curve.returns[-final_window:].mean() - curve.returns[0])) if len(curve.returns) else 0.0
+    return None if std is None or rise == 0 else std / rise
+
+
 def _mean_or_none(values: Sequence[float | None]) -> float | None:
     kept = [v for v in values if v is not None]
     return float(np.mean(kept)) if kept else None
@@ -162,6 +172,7 @@ def training_summary(curves: Mapping[str, Sequence[Curve]]) -> dict[str, dict[st
             "convergence_step": step,
             "convergence_paper_episode": None if step is None else step / PAPER_EPISODE_STEPS,
             "post_convergence_std": _mean_or_none([post_convergence_std(c) for c in runs]),
+            "relative_spread": _mean_or_none([relative_spread(c) for c in runs]),
             "final_return": _mean_or_none([float(c.returns[-3:].mean()) for c in runs]),
             "trained_steps": _mean_or_none([float(c.timesteps[-1]) for c in runs]),
             "n_seeds": len(runs),
@@ -188,8 +199,15 @@ def verdicts(results: Mapping[str, Mapping[str, Any]], training: Mapping[str, Ma
     if s_sac is None or s_lstm is None:
         out["a"] = "(a) LSTM stabilises training: not measurable here (SAC or SAC-LSTM has too few evaluations)."
     elif r_sac != r_lstm or r_sac.startswith("mixed"):
-        out["a"] = (f"(a) LSTM stabilises training: not measurable here — the curves are scored with different "
-                    f"rewards (SAC: {r_sac}, SAC-LSTM: {r_lstm}), so their spreads are on different scales.")
+        q_sac, q_lstm = sac.get("relative_spread"), lstm.get("relative_spread")
+        if q_sac is None or q_lstm is None:
+            out["a"] = (f"(a) LSTM stabilises training: not measurable here (the curves are scored with different "
+                        f"rewards, SAC: {r_sac}, SAC-LSTM: {r_lstm}, and a relative spread is undefined).")
+        else:
+            holds = "holds" if q_lstm < q_sac else "does not hold"
+            out["a"] = (f"(a) LSTM stabilises training — {holds}: the curves are scored with different rewards (SAC: "
+                        f"{r_sac}, SAC-LSTM: {r_lstm}), so the spread after convergence is compared as a fraction of "
+                        f"each curve's rise: {q_lstm:.3f} for SAC-LSTM vs {q_sac:.3f} for SAC.")
     else:
         holds = "holds" if s_lstm < s_sac else "does not hold"
         out["a"] = (f"(a) LSTM stabilises training — {holds}: the standard deviation of the evaluation reward per "

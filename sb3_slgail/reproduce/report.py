@@ -234,24 +234,26 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         "",
         "Curves: env reward per step of the periodic deterministic evaluations. Convergence: first evaluation with "
         "90 % of the way from the first to the final value (mean of the last three evaluations); stability: std "
-        "of the curve from then on; mean over seeds.",
+        "of the curve from then on (relative spread: that std over the curve's rise |final − first|); mean over seeds.",
         "",
-        "| algorithm | seeds | trained steps | env reward | convergence (env steps) | (paper episodes) | post-convergence std | final reward/step |",
-        "|---|---|---|---|---|---|---|---|",
+        "| algorithm | seeds | trained steps | env reward | convergence (env steps) | (paper episodes) | post-convergence std | relative spread | final reward/step |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for label, row in training.items():
         conv = row["convergence_step"]
         lines.append(f"| {label} | {row['n_seeds']} | {row['trained_steps']:.0f} | `{row['reward']}` | {'n/a' if conv is None else f'{conv:.0f}'} | "
                      f"{'n/a' if conv is None else format(row['convergence_paper_episode'], '.1f')} | "
                      f"{'n/a' if row['post_convergence_std'] is None else format(row['post_convergence_std'], '.3f')} | "
+                     f"{'n/a' if row['relative_spread'] is None else format(row['relative_spread'], '.3f')} | "
                      f"{'n/a' if row['final_return'] is None else format(row['final_return'], '.3f')} |")
     if not training:
-        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | | | |")
+        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | | | | |")
     caution = []
     if len({row["reward"] for row in training.values()}) > 1:
         caution += ["", "Caution: the algorithms' curves are scored with different env rewards (column *env reward*), "
-                    "so their rewards per step and spreads are not comparable across rewards; Fig. 5 draws one panel "
-                    "per reward. Convergence steps are relative to each curve's own start and end."]
+                    "so their rewards per step and spreads are not comparable across rewards (verdict (a) then compares "
+                    "relative spreads); Fig. 5 draws one panel per reward. Convergence steps are relative to each "
+                    "curve's own start and end."]
     if len({row["trained_steps"] for row in training.values()}) > 1:
         caution += ["", "Caution: the algorithms were trained for different numbers of steps (column *trained steps*), "
                    "so verdicts (a) and (b) compare curves of different lengths."]
