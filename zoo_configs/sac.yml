@@ -3,7 +3,8 @@
 # Phantom Omni entries: Table A2 (SPEC §4) — lr 3e-4 for actor, critic and α (SB3's SAC has a single
 # learning rate; RecurrentSAC has separate ones), tau 0.005, buffer 1e6, learning_starts 5000, batch 256.
 # The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
-# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
+# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_exp_short: DFENV AAE 2.8/2.5/2.0 mm
+# at 50k steps, median of 3 seeds, vs 12.9/15.9/12.2 mm with reward negative_distance); they shape
 # training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
 # DivergenceCallback stops training at the first NaN/inf (observation, action, reward or loss), naming
 # the step; our own algorithms check that themselves.
@@ -14,7 +15,7 @@ PhantomOmniTracking-v0: &phantom
     - sb3_slgail.callbacks.DivergenceCallback
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs:
-    reward: negative_distance
+    reward: exp
     max_episode_steps: 500
     random_reference_phase: true
     start_near_reference: true

@@ -5,6 +5,8 @@
 # The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
 # training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+# The env reward is never learned from here (only logged and used by the learning curves); it is
+# RecurrentSAC's (the expert's), so SL-GAIL's and SAC-LSTM's curves share one scale.
 #
 # demonstrations: a folder written by `python -m sb3_slgail.demonstrations` (the paper: rollouts of a
 # trained SAC-LSTM), relative to the working directory; override with -params demonstrations:"'path'".

@@ -113,6 +113,17 @@ class PhantomOmniTrackingEnv(gym.Env):
     (see :mod:`phantom_omni.rewards`; ``"exp"`` is SPEC §3's reading ``exp(−ς‖e‖/ϵ)`` of Eq. 23,
     ς = 2, ϵ = 0.02). The evaluation metrics (AAE, RMSE, AAT) never depend on it.
 
+    ## Training recipe (measured, ``benchmarks/results/recipe/``)
+    The defaults are the paper's protocol, which is also how every agent is evaluated. For training, the
+    ablation of the training-recipe issue found (SB3 SAC, Table A2, DFENV AAE X / Y / Z, median of 3 seeds):
+    observation scaling dominates — on raw observations the ``"exp"`` reward learns nothing in 45k steps
+    (118 / 117 / 64 mm); with VecNormalize on observations (a wrapper, so it lives in ``zoo_configs/``),
+    500-step episodes (``max_episode_steps=500, random_reference_phase=True, start_near_reference=True,
+    initial_noise=0.05``) and γ = 0.98 the default ``"exp"`` reaches 2.8 / 2.5 / 2.0 mm at 50k steps, ahead
+    of ``"negative_distance"`` (12.9 / 15.9 / 12.2 mm at 50k, 7.7 / 7.8 / 6.6 mm at 100k) and ``"reciprocal"``
+    (4.6 / 3.7 / 2.7 mm at 30k, one seed). ``observation_scale="physical"`` learns, but slower than
+    VecNormalize (20.8 / 16.7 / 17.3 mm at 40k with ``"negative_distance"``).
+
     ## Starting state
     ``θ(0) = initial_theta`` (paper: (0.3, 0.3, 0.8) rad) plus ``N(0, initial_noise²)`` per joint,
     ``θ̇(0) = 0``. With ``start_near_reference=True`` the arm instead starts at the inverse kinematics

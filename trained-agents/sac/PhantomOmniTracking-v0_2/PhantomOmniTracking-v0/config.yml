@@ -3,15 +3,11 @@
     - 256
   - - buffer_size
     - 1000000
-  - - callback
-    - - sb3_slgail.callbacks.DivergenceCallback
-  - - ent_coef
-    - auto
   - - env_kwargs
     - initial_noise: 0.05
       max_episode_steps: 500
       random_reference_phase: true
-      reward: negative_distance
+      reward: exp
       start_near_reference: true
   - - gamma
     - 0.98
@@ -22,12 +18,12 @@
   - - learning_starts
     - 5000
   - - n_timesteps
-    - 300000.0
-  - - normalize
-    - '{''norm_obs'': True, ''norm_reward'': False}'
+    - 50000
   - - policy
     - MlpPolicy
   - - tau
     - 0.005
   - - train_freq
     - 1
+  - - normalize
+    - '{''norm_obs'': True, ''norm_reward'': False}'
