@@ -96,6 +96,12 @@ CONFIGS: dict[str, dict[str, Any]] = {
     "vecnorm_exp_short_tf4": _config({"reward": "exp", **SHORT_EPISODES}, normalize=True, gamma=0.98, train_freq=4,
                                      gradient_steps=4),
     "vecnorm_exp_short_torque": _config({"reward": "exp", "torque_penalty": 0.1, **SHORT_EPISODES}, normalize=True, gamma=0.98),
+    # Training under DENV's random disturbance (Eq. 26, p = 0.2): does it buy robustness (the DENV columns)?
+    # The protocol evaluation removes the disturbance for DFENV as always.
+    "vecnorm_exp_short_dist": _config({"reward": "exp", "disturbance_probability": 0.2, **SHORT_EPISODES}, normalize=True,
+                                      gamma=0.98),
+    "vecnorm_negdist_short_dist": _config({"reward": "negative_distance", "disturbance_probability": 0.2, **SHORT_EPISODES},
+                                          normalize=True, gamma=0.98),
 }
 
 ALGOS = ("sac", "recurrent_sac", "sac_gail", "slgail")

@@ -40,6 +40,14 @@ def test_protocol_is_forced_over_training_options():
     assert base.observation_scale[0] == pytest.approx(np.pi)  # a training option that is kept
 
 
+def test_training_under_disturbance_leaves_the_environments_their_own():
+    # An agent trained with DENV's disturbance (a recipe option) is still evaluated undisturbed in DFENV,
+    # and DENV keeps its own probability.
+    dfenv = make_protocol_env("PhantomOmniTracking-v0", {"disturbance_probability": 0.2}).unwrapped
+    denv = make_protocol_env("PhantomOmniTrackingDisturbed-v0", {"disturbance_probability": 0.9}).unwrapped
+    assert dfenv.disturbance_probability == 0.0 and denv.disturbance_probability == pytest.approx(0.2)
+
+
 @pytest.fixture(scope="module")
 def controller_results():
     return evaluate_tracking(ComputedTorqueController(), seeds=[0, 1], environments=["DFENV", "DENV"])
