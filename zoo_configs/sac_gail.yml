@@ -34,6 +34,10 @@ PhantomOmniTracking-v0: &phantom
   disc_batch_size: 256
   n_disc_updates: 1
   disc_train_freq: 1
+  # Gradient penalty λ = 10 (WGAN-GP/DAC) on the plant: SL-GAIL from 20 RecurrentSAC demonstration
+  # episodes, 45k steps, one seed each: DFENV AAE 7.6 / 6.1 / 5.7 mm with it, 12.5 / 8.0 / 9.2 mm without
+  # (benchmarks/results/recipe/, tags _rsac_gp10 and _rsac_gp0).
+  gradient_penalty: 10.0
   reward_form: 'logit'
 
 PhantomOmniTrackingDisturbed-v0:

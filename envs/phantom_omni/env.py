@@ -123,6 +123,9 @@ class PhantomOmniTrackingEnv(gym.Env):
     of ``"negative_distance"`` (12.9 / 15.9 / 12.2 mm at 50k, 7.7 / 7.8 / 6.6 mm at 100k) and ``"reciprocal"``
     (4.6 / 3.7 / 2.7 mm at 30k, one seed). ``observation_scale="physical"`` learns, but slower than
     VecNormalize (20.8 / 16.7 / 17.3 mm at 40k with ``"negative_distance"``).
+    Full 3000-step training episodes from the fixed start instead reach only 50.4 / 86.4 / 32.6 mm at 50k.
+    A torque penalty of 0.1 (``torque_penalty``), γ 0.99 and the update-to-data ratio change the result by
+    about a millimetre (one seed each), so the penalty stays 0.
 
     ## Starting state
     ``θ(0) = initial_theta`` (paper: (0.3, 0.3, 0.8) rad) plus ``N(0, initial_noise²)`` per joint,
