@@ -292,25 +292,30 @@ def report() -> None:
         lines.append(f"- {algo}/{name}: " + "; ".join(cells))
     (RESULTS / "summary.md").write_text("\n".join(lines) + "\n")
 
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5), sharex=True)
+    # One row per algorithm family, so that each row's curves get distinct colours and a readable legend.
+    family = lambda algo: "GAIL" if algo.startswith(("sac_gail", "slgail")) else algo  # noqa: E731
+    families = sorted({family(algo) for algo, _ in groups}, key=["sac", "recurrent_sac", "GAIL"].index)
+    fig, axes = plt.subplots(len(families), 3, figsize=(19, 3.6 * len(families)), squeeze=False)
     for (algo, name), runs in sorted(groups.items()):
-        for k, ax in enumerate(axes):
+        row = axes[families.index(family(algo))]
+        for k, ax in enumerate(row):
             curves = [([p["step"] for p in r["curve"]], [p["aae"][k] * 1e3 for p in r["curve"]]) for r in runs]
             n = min(len(c[0]) for c in curves)
             if n == 0:
                 continue
             steps = curves[0][0][:n]
             med = np.median([c[1][:n] for c in curves], axis=0)
-            ax.plot(steps, med, marker="o", label=f"{algo}/{name}")
-    for k, ax in enumerate(axes):
-        ax.set_title(f"AAE {'XYZ'[k]} (DFENV, median over seeds)")
-        ax.set_xlabel("training steps")
-        ax.set_ylabel("AAE (mm)")
-        ax.set_yscale("log")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[-1].legend(fontsize=7, loc="upper right")
+            ax.plot(steps, med, marker="o", markersize=3, label=f"{algo}/{name} ({len(runs)} seed{'s' * (len(runs) > 1)})")
+    for fam, row in zip(families, axes):
+        for k, ax in enumerate(row):
+            ax.set_title(f"{fam}: AAE {'XYZ'[k]} (DFENV, median over seeds)")
+            ax.set_xlabel("training steps")
+            ax.set_ylabel("AAE (mm)")
+            ax.set_yscale("log")
+            ax.grid(True, which="both", alpha=0.3)
+        row[-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     fig.tight_layout()
-    fig.savefig(RESULTS / "curves.png", dpi=90)
+    fig.savefig(RESULTS / "curves.png", dpi=90, bbox_inches="tight")
     print((RESULTS / "summary.md").read_text())
 
 

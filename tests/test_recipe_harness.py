@@ -55,3 +55,29 @@ def test_algo_kwargs_override_the_configuration(recipe, tmp_path, monkeypatch):
         recipe.run_one("vecnorm_exp_short", 0, 100, 50, "sac", tag="_g9", algo_kwargs={"gamma": 0.9, "learning_rate": 2.0})
     assert seen["gamma"] == 0.9 and seen["learning_rate"] == 2.0 and seen["batch_size"] == 256
     assert recipe.CONFIGS["vecnorm_exp_short"]["algo_kwargs"] == before
+
+
+def _fake_run(algo: str, config: str, seed: int, aae_mm: float) -> dict:
+    point = lambda step, mm: {"step": step, "aae": [mm * 1e-3] * 3, "rmse": [2 * mm * 1e-3] * 3,  # noqa: E731
+                              "aat": [0.1] * 3, "wall_time": 10.0 * step}
+    return {"algo": algo, "config": config, "seed": seed, "complete": True, "budget": 2000,
+            "curve": [point(1000, 2 * aae_mm), point(2000, aae_mm)], "final": None}
+
+
+def test_report_tabulates_every_run_and_draws_one_row_per_family(recipe, tmp_path, monkeypatch):
+    """Medians over seeds in the table and the curves; SAC, RecurrentSAC and GAIL runs each get a row of panels."""
+    import json
+
+    from PIL import Image
+
+    monkeypatch.setattr(recipe, "RESULTS", tmp_path)
+    runs = [("sac", "vecnorm_exp_short", 0, 3.0), ("sac", "vecnorm_exp_short", 1, 5.0), ("sac", "vecnorm_exp_short", 2, 4.0),
+            ("recurrent_sac", "vecnorm_negdist_short", 0, 6.0), ("slgail_rsac_gp10", "vecnorm_negdist_short", 0, 7.0)]
+    for algo, config, seed, mm in runs:
+        (tmp_path / f"{algo}__{config}__seed{seed}.json").write_text(json.dumps(_fake_run(algo, config, seed, mm)))
+    recipe.report()
+    summary = (tmp_path / "summary.md").read_text()
+    assert "| sac | vecnorm_exp_short | 2000 | 3 | 4.0 | 4.0 | 4.0 | 8.0 |" in summary
+    assert "| slgail_rsac_gp10 | vecnorm_negdist_short | 2000 | 1 | 7.0 |" in summary
+    width, height = Image.open(tmp_path / "curves.png").size
+    assert height > 0.4 * width  # three rows of panels, not one
