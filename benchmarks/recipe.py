@@ -100,6 +100,12 @@ CONFIGS: dict[str, dict[str, Any]] = {
     # The protocol evaluation removes the disturbance for DFENV as always.
     "vecnorm_exp_short_dist": _config({"reward": "exp", "disturbance_probability": 0.2, **SHORT_EPISODES}, normalize=True,
                                       gamma=0.98),
+    # Short episodes of which a share starts as the protocol does, so training sees its start transient
+    # (the protocol's RMSE is dominated by the first ~10 steps from 23 cm of initial error).
+    "vecnorm_negdist_short_pstart": _config({"reward": "negative_distance", **SHORT_EPISODES, "protocol_start_probability": 0.25},
+                                            normalize=True, gamma=0.98),
+    "vecnorm_exp_short_pstart": _config({"reward": "exp", **SHORT_EPISODES, "protocol_start_probability": 0.25}, normalize=True,
+                                        gamma=0.98),
     "vecnorm_negdist_short_dist": _config({"reward": "negative_distance", "disturbance_probability": 0.2, **SHORT_EPISODES},
                                           normalize=True, gamma=0.98),
 }
@@ -122,7 +128,8 @@ def _algos() -> dict[str, tuple[type, str, dict[str, Any]]]:
             "slgail": (SLGAIL, "MlpLstmPolicy", {**recurrent, "disc_learning_rate": 1e-3})}
 
 
-PROTOCOL_KEYS = ("max_episode_steps", "random_reference_phase", "start_near_reference", "initial_noise")
+PROTOCOL_KEYS = ("max_episode_steps", "random_reference_phase", "start_near_reference", "initial_noise",
+                 "protocol_start_probability")
 
 
 def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demonstrations: str | None = None,

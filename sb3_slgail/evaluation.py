@@ -47,6 +47,7 @@ PROTOCOL: dict[str, Any] = {
     "initial_noise": 0.0,
     "start_near_reference": False,
     "random_reference_phase": False,
+    "protocol_start_probability": 0.0,
 }
 """Env settings the paper's evaluation fixes, whatever the policy was trained with."""
 

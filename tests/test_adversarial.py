@@ -99,8 +99,8 @@ def test_discriminator_trained_on_schedule_and_logged(demos, algo):
                 disc_train_freq=4, n_disc_updates=2, train_freq=1, gradient_steps=1,
                 policy_kwargs=dict(net_arch=[16]), seed=0)
     calls = []
-    original = model.adversarial.update
-    model.adversarial.update = lambda batch: calls.append(1) or original(batch)
+    original = model.adversarial.update_with_rewards
+    model.adversarial.update_with_rewards = lambda batch: calls.append(1) or original(batch)
     model.learn(150)
     assert len(calls) == 2 * ((150 - 50) // 4)
     assert {"disc/loss", "disc/acc_expert", "disc/acc_gen", "disc/reward_mean"} <= set(model.logger.name_to_value)
@@ -198,3 +198,39 @@ def test_discriminator_logits_pass_the_next_observation_to_shaped_nets(demos):
     assert not np.allclose(model.discriminator_logits(obs, acts, next_obs), model.discriminator_logits(obs, acts, obs))
     with pytest.raises(ValueError, match="dones must have one entry"):
         model.discriminator_logits(obs, acts, next_obs, dones=[0.0])
+
+
+def test_update_returns_the_rewards_of_the_discriminator_before_its_step(demos):
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=50, buffer_size=500,
+                    policy_kwargs=dict(net_arch=[16]), seed=0)
+    model.learn(80)
+    batch = model._generator_batch(64)
+    before = model.adversarial.rewards(*batch)
+    stats, rewards = model.adversarial.update_with_rewards(batch)
+    th.testing.assert_close(rewards, before)
+    assert stats["disc/reward_mean"] == pytest.approx(float(before.mean()), rel=1e-5)
+    assert not th.allclose(model.adversarial.rewards(*batch), before)  # the step changed the discriminator
+
+
+@pytest.mark.parametrize("disc_batch_size, shares", [(64, True), (32, False)])
+def test_sac_batch_doubles_as_the_generator_sample_when_sizes_match(demos, disc_batch_size, shares):
+    model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, learning_starts=50, buffer_size=500, batch_size=64,
+                    disc_batch_size=disc_batch_size, policy_kwargs=dict(net_arch=[16]), seed=0)
+    fresh, seen = [], []
+    original_fresh, original_update = model._generator_batch, model.adversarial.update_with_rewards
+    model._generator_batch = lambda n: fresh.append(n) or original_fresh(n)
+    model.adversarial.update_with_rewards = lambda batch: seen.append(len(batch.actions)) or original_update(batch)
+    model.learn(70)
+    assert len(seen) == 20 and set(seen) == {disc_batch_size}
+    assert (len(fresh) == 0) == shares
+
+
+def test_sampling_outside_train_does_not_train_the_discriminator(trained_gail):
+    model = trained_gail
+    weights = [p.detach().clone() for p in model.adversarial.reward_net.parameters()]
+    steps = model._gen_steps_since_disc
+    for _ in range(5):
+        model.replay_buffer.sample(32)
+    for before, after in zip(weights, model.adversarial.reward_net.parameters()):
+        th.testing.assert_close(before, after)
+    assert model._gen_steps_since_disc == steps

@@ -148,6 +148,8 @@ def test_bad_actions_raise(action, message):
         ({"reward_threshold": 0.0}, "reward_threshold"),
         ({"max_joint_velocity": 0.0}, "max_joint_velocity"),
         ({"initial_noise": float("nan")}, "initial_noise"),
+        ({"protocol_start_probability": 1.5}, "protocol_start_probability"),
+        ({"protocol_start_probability": float("nan")}, "protocol_start_probability"),
     ],
 )
 def test_bad_constructor_arguments_raise(kwargs, message):
@@ -200,6 +202,21 @@ def test_random_phase_near_reference_starts_inside_workspace():
     for _ in range(500):
         *_, truncated, _ = env.step(np.zeros(3))
     assert truncated
+
+
+def test_protocol_start_probability_mixes_in_the_protocol_start():
+    kwargs = dict(random_reference_phase=True, start_near_reference=True, max_episode_steps=500)
+    protocol = PhantomOmniTrackingEnv(max_episode_steps=500).reset(seed=0)[0]
+    env = PhantomOmniTrackingEnv(protocol_start_probability=0.3, **kwargs)
+    starts = [env.reset(seed=seed)[0] for seed in range(200)]
+    from_protocol = [np.allclose(obs, protocol) for obs in starts]
+    assert 0.2 < np.mean(from_protocol) < 0.4  # the protocol's start exactly (angles, phase 0), at the rate asked
+    others = [obs for obs, same in zip(starts, from_protocol) if not same]
+    assert max(np.linalg.norm(obs[18:21]) for obs in others) < 0.05  # the rest start near the reference
+    assert np.linalg.norm(protocol[18:21]) > 0.2
+    # Off (the default), seeded resets are unchanged by the option's existence.
+    np.testing.assert_array_equal(PhantomOmniTrackingEnv(protocol_start_probability=0.0, **kwargs).reset(seed=3)[0],
+                                  PhantomOmniTrackingEnv(**kwargs).reset(seed=3)[0])
 
 
 @pytest.mark.parametrize("name", ["paper", "figure_eight", "random"])

@@ -34,9 +34,10 @@ def test_geometric_floor_matches_spec():
 
 def test_protocol_is_forced_over_training_options():
     env = make_protocol_env("PhantomOmniTracking-v0", {"max_episode_steps": 500, "random_reference_phase": True,
-                                                        "observation_scale": "physical"})
+                                                        "observation_scale": "physical", "protocol_start_probability": 0.5})
     base = env.unwrapped
     assert base.max_episode_steps == PROTOCOL["max_episode_steps"] and not base.random_reference_phase
+    assert base.protocol_start_probability == 0.0  # its draw would shift DENV's disturbance sequence
     assert base.observation_scale[0] == pytest.approx(np.pi)  # a training option that is kept
 
 

@@ -132,6 +132,9 @@ class PhantomOmniTrackingEnv(gym.Env):
     ``θ̇(0) = 0``. With ``start_near_reference=True`` the arm instead starts at the inverse kinematics
     of ``x_d(t0)`` (elbow up), plus the same noise. With ``random_reference_phase=True`` the
     reference starts at a random phase ``t0 ~ U[0, period)`` instead of ``t0 = 0``.
+    With ``protocol_start_probability = p > 0``, each reset with probability p ignores both options and
+    starts as the paper's protocol does (``initial_theta`` plus noise, ``t0 = 0``): short training
+    episodes then also contain the protocol's start transient (≈ 23 cm of initial error).
 
     ## Disturbance
     Each step, with ``a ~ U[0, 1)`` from the env's seeded RNG: if ``a > 1 − disturbance_probability``
@@ -160,6 +163,8 @@ class PhantomOmniTrackingEnv(gym.Env):
     :param initial_noise: std of Gaussian noise on the start angles (rad)
     :param start_near_reference: start at the inverse kinematics of the first reference point
     :param random_reference_phase: start the reference at a random phase
+    :param protocol_start_probability: probability that a reset starts from ``initial_theta`` at
+        ``t0 = 0`` whatever ``start_near_reference`` and ``random_reference_phase`` say
     :param reward: reward form name or callable ``f(error_norm, ς, ϵ)``
     :param reward_sensitivity: ς
     :param reward_threshold: ϵ (m)
@@ -187,6 +192,7 @@ class PhantomOmniTrackingEnv(gym.Env):
         initial_noise: float = 0.0,
         start_near_reference: bool = False,
         random_reference_phase: bool = False,
+        protocol_start_probability: float = 0.0,
         reward: str | RewardFunction = "exp",
         reward_sensitivity: float = 2.0,
         reward_threshold: float = 0.02,
@@ -213,6 +219,8 @@ class PhantomOmniTrackingEnv(gym.Env):
         _check(initial.shape == (3,) and np.all(np.isfinite(initial)), f"initial_theta must be 3 finite angles, got {initial_theta!r}")
         _check(np.all((initial >= lo) & (initial <= hi)), f"initial_theta {initial_theta!r} lies outside joint_limits {joint_limits!r}")
         _check(np.isfinite(initial_noise) and initial_noise >= 0, f"initial_noise must be >= 0, got {initial_noise!r}")
+        _check(np.isfinite(protocol_start_probability) and 0.0 <= protocol_start_probability <= 1.0,
+               f"protocol_start_probability must lie in [0, 1], got {protocol_start_probability!r}")
         _check(np.isfinite(reward_sensitivity) and reward_sensitivity > 0, f"reward_sensitivity must be positive, got {reward_sensitivity!r}")
         _check(np.isfinite(reward_threshold) and reward_threshold > 0, f"reward_threshold must be positive, got {reward_threshold!r}")
         _check(np.isfinite(torque_penalty) and torque_penalty >= 0, f"torque_penalty must be >= 0, got {torque_penalty!r}")
@@ -230,6 +238,7 @@ class PhantomOmniTrackingEnv(gym.Env):
         self.initial_noise = float(initial_noise)
         self.start_near_reference = bool(start_near_reference)
         self.random_reference_phase = bool(random_reference_phase)
+        self.protocol_start_probability = float(protocol_start_probability)
         self.reward_function = get_reward_function(reward)
         self.reward_sensitivity = float(reward_sensitivity)
         self.reward_threshold = float(reward_threshold)
@@ -269,11 +278,14 @@ class PhantomOmniTrackingEnv(gym.Env):
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
+        # Drawn only when the option is on, so seeded resets without it are unchanged.
+        protocol_start = self.protocol_start_probability > 0 and bool(self.np_random.random() < self.protocol_start_probability)
         period = self.reference.period or self.max_episode_steps * self.dt
-        self._t0 = float(self.np_random.uniform(0.0, period)) if self.random_reference_phase else 0.0
+        random_phase = self.random_reference_phase and not protocol_start
+        self._t0 = float(self.np_random.uniform(0.0, period)) if random_phase else 0.0
         times = self._t0 + self.dt * np.arange(self.max_episode_steps + 1)
         self._ref_pos, self._ref_vel, _ = self.reference.evaluate(times)
-        if self.start_near_reference:
+        if self.start_near_reference and not protocol_start:
             theta = dynamics.inverse_kinematics(self._ref_pos[0], self.params, elbow=1.0, margin=1e-3)
         else:
             theta = self.initial_theta.copy()

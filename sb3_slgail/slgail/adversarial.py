@@ -81,7 +81,10 @@ class AdversarialReward:
         if gradient_penalty < 0:
             raise ValueError(f"gradient_penalty must be >= 0, got {gradient_penalty}")
         self.reward_net = reward_net.to(device)
-        self.optimizer = th.optim.Adam(self.reward_net.parameters(), lr=learning_rate)
+        # The fused Adam kernel is exact Adam in one call instead of one per parameter (CPU and CUDA).
+        fused = {"fused": True} if self.device_type_supports_fused(device) else {}
+        self.optimizer = th.optim.Adam(self.reward_net.parameters(), lr=learning_rate, **fused)
+        self._label_cache: th.Tensor | None = None
         self.batch_size = int(batch_size)
         self.reward_form = reward_form
         self.gradient_penalty = float(gradient_penalty)
@@ -90,6 +93,10 @@ class AdversarialReward:
         self.rng = np.random.default_rng(seed)
         self.expert = expert
         self.check_loss: Callable[[str, th.Tensor], None] | None = None
+
+    @staticmethod
+    def device_type_supports_fused(device: th.device | str) -> bool:
+        return th.device(device).type in ("cpu", "cuda")
 
     # ---------------------------------------------------------------- forward passes
     def logits(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
@@ -118,33 +125,48 @@ class AdversarialReward:
 
     def update(self, generator: ExpertBatch) -> dict[str, float]:
         """One discriminator step on an expert batch vs the given generator batch; returns stats."""
-        expert = self.sample_expert(len(generator.actions))
-        expert_logits = self.logits(*expert)
-        gen_logits = self.logits(*generator)
-        loss = 0.5 * (
-            F.binary_cross_entropy_with_logits(expert_logits, th.ones_like(expert_logits))
-            + F.binary_cross_entropy_with_logits(gen_logits, th.zeros_like(gen_logits))
-        )
-        stats: dict[str, float] = {}
+        return self.update_with_rewards(generator)[0]
+
+    def update_with_rewards(self, generator: ExpertBatch) -> tuple[dict[str, float], th.Tensor]:
+        """One discriminator step; also returns the generator batch's surrogate rewards (B,).
+
+        The rewards come from the forward pass of the step itself, i.e. from the discriminator as it
+        was *before* the step — the current one when the batch was sampled. An algorithm that both
+        relabels a replay batch and trains the discriminator on it thus pays one forward pass, not two.
+        Expert and generator rows go through the net in one batch (the loss is the mean of the two
+        halves' binary cross-entropies, as they have the same size).
+        """
+        n = len(generator.actions)
+        expert = self.sample_expert(n)
+        logits = self.logits(*(th.cat([e, g.reshape(e.shape)]) for e, g in zip(expert, generator)))
+        loss = F.binary_cross_entropy_with_logits(logits, self._labels(n))
+        penalty = None
         if self.gradient_penalty > 0:
             penalty = self._gradient_penalty(expert, generator)
             loss = loss + self.gradient_penalty * penalty
-            stats["disc/grad_penalty"] = float(penalty.detach())
         if self.check_loss is not None:
             self.check_loss("discriminator loss", loss)
-        self.optimizer.zero_grad()
+        self.optimizer.zero_grad(set_to_none=True)
         loss.backward()
         self.optimizer.step()
         with th.no_grad():
-            stats.update({
-                "disc/loss": float(loss.detach()),
-                "disc/acc_expert": float((expert_logits > 0).float().mean()),
-                "disc/acc_gen": float((gen_logits < 0).float().mean()),
-                "disc/logit_expert": float(expert_logits.mean()),
-                "disc/logit_gen": float(gen_logits.mean()),
-                "disc/reward_mean": float(REWARD_FORMS[self.reward_form](gen_logits).mean()),
-            })
-        return stats
+            expert_logits, gen_logits = logits[:n].detach(), logits[n:].detach()
+            rewards = REWARD_FORMS[self.reward_form](gen_logits)
+            values = [loss.detach(), (expert_logits > 0).float().mean(), (gen_logits < 0).float().mean(),
+                      expert_logits.mean(), gen_logits.mean(), rewards.mean()]
+            if penalty is not None:
+                values.append(penalty.detach())
+            numbers = th.stack(values).tolist()  # one conversion instead of one per statistic
+        return dict(zip(self._STAT_KEYS, numbers)), rewards
+
+    _STAT_KEYS = ("disc/loss", "disc/acc_expert", "disc/acc_gen", "disc/logit_expert", "disc/logit_gen",
+                  "disc/reward_mean", "disc/grad_penalty")
+
+    def _labels(self, n: int) -> th.Tensor:
+        """Targets of the joint batch: n ones (expert) then n zeros (generator), cached per size."""
+        if self._label_cache is None or len(self._label_cache) != 2 * n:
+            self._label_cache = th.cat([th.ones(n, device=self.device), th.zeros(n, device=self.device)])
+        return self._label_cache
 
     def _gradient_penalty(self, expert: ExpertBatch, generator: ExpertBatch) -> th.Tensor:
         """(‖∇f‖ − 1)² at random interpolates of the expert and generator (s, a, s') (WGAN-GP / DAC)."""

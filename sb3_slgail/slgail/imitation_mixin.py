@@ -26,7 +26,11 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
     It adds the discriminator (:class:`~sb3_slgail.slgail.adversarial.AdversarialReward`), trains it
     every ``disc_train_freq`` generator gradient steps on ``n_disc_updates`` batches of
     ``disc_batch_size`` expert vs replay transitions, and relabels every sampled batch's rewards with
-    it (the buffer must mix in :class:`RewardRelabellingMixin`). The discriminator and its optimiser
+    it (the buffer must mix in :class:`RewardRelabellingMixin`). When SAC's flat batch has
+    ``disc_batch_size`` rows, the discriminator trains on that batch as its generator sample and the same
+    forward pass relabels it (one pass instead of two, one sampling instead of two); a sequence
+    buffer's windows are not reused (the discriminator draws single transitions uniformly instead,
+    which windows would not be near episode starts). The discriminator and its optimiser
     are saved with the model; a demonstration *path* is saved too and re-read on ``load``, a sequence
     of trajectories is not (pass ``demonstrations=`` to ``load`` to resume training). A replay buffer
     loaded with ``load_replay_buffer`` is relabelled like the one it replaces. The discriminator's loss
@@ -71,6 +75,8 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         self.gradient_penalty = float(gradient_penalty)
         self.reward_form = reward_form
         self._gen_steps_since_disc = 0
+        self._generator_training = False
+        self._disc_stats: dict[str, list[float]] = defaultdict(list)
         buffer_class = self._check_buffer_class(replay_buffer_class, self.default_replay_buffer_class)
         super().__init__(policy, env, replay_buffer_class=buffer_class, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
         if _init_setup_model and self.demonstrations is not None:
@@ -128,10 +134,45 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
 
     # ---------------------------------------------------------------- relabelling and training
     def _relabel(self, batch: Any) -> Any:
-        """The sampled batch with rewards from the current discriminator (the env reward is discarded)."""
-        rewards = self.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
+        """The sampled batch with rewards from the current discriminator (the env reward is discarded).
+
+        During ``train`` each sampled batch is one generator gradient step of the discriminator's
+        schedule; when an update falls due, it runs first, and if the batch is flat transitions of
+        ``disc_batch_size`` (SAC's batch), the first update trains on that very batch as the generator
+        sample and its forward pass gives the batch's rewards — those of the discriminator current at
+        sampling time (see :meth:`AdversarialReward.update_with_rewards`). Sampling outside ``train``
+        only relabels.
+        """
+        rewards = None
+        if self._generator_training and self._disc_update_due():
+            shared = self._as_generator_batch(batch)
+            for i in range(self.n_disc_updates):
+                if i == 0 and shared is not None:
+                    stats, rewards = self.adversarial.update_with_rewards(shared)
+                else:
+                    stats = self.adversarial.update(self._generator_batch(self.disc_batch_size))
+                for key, value in stats.items():
+                    self._disc_stats[key].append(value)
+        if rewards is None:
+            rewards = self.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
         self._check_tensor("discriminator reward", rewards)
         return batch._replace(rewards=rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype))
+
+    def _disc_update_due(self) -> bool:
+        """Count one generator gradient step; ``True`` every ``disc_train_freq``-th."""
+        self._gen_steps_since_disc += 1
+        if self._gen_steps_since_disc < self.disc_train_freq:
+            return False
+        self._gen_steps_since_disc = 0
+        return True
+
+    def _as_generator_batch(self, batch: Any) -> ExpertBatch | None:
+        """The sampled batch as the discriminator's generator sample, if it is one (flat, right size)."""
+        if not isinstance(batch.observations, th.Tensor) or batch.observations.ndim != 2:
+            return None  # windows of a sequence buffer, or dict observations
+        if len(batch.actions) != self.disc_batch_size:
+            return None
+        return ExpertBatch(batch.observations, batch.actions, batch.next_observations, batch.dones.reshape(-1))
 
     def _generator_batch(self, n: int) -> ExpertBatch:
         """``n`` generator transitions from the replay buffer, flat, as the discriminator sees them.
@@ -144,20 +185,15 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         batch = sample(n, env=self._vec_normalize_env)
         return ExpertBatch(batch.observations, batch.actions, batch.next_observations, batch.dones.reshape(-1))
 
-    def _train_discriminator(self, gradient_steps: int) -> None:
-        self._gen_steps_since_disc += gradient_steps
-        stats: dict[str, list[float]] = defaultdict(list)
-        while self._gen_steps_since_disc >= self.disc_train_freq:
-            self._gen_steps_since_disc -= self.disc_train_freq
-            for _ in range(self.n_disc_updates):
-                for key, value in self.adversarial.update(self._generator_batch(self.disc_batch_size)).items():
-                    stats[key].append(value)
-        for key, values in stats.items():
-            self.logger.record(key, float(np.mean(values)))
-
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-        self._train_discriminator(gradient_steps)
-        super().train(gradient_steps, batch_size)  # type: ignore[misc]
+        self._disc_stats = defaultdict(list)
+        self._generator_training = True
+        try:
+            super().train(gradient_steps, batch_size)  # type: ignore[misc]
+        finally:
+            self._generator_training = False
+        for key, values in self._disc_stats.items():
+            self.logger.record(key, float(np.mean(values)))
 
     # ---------------------------------------------------------------- persistence
     def load_replay_buffer(self, *args: Any, **kwargs: Any) -> None:
@@ -166,7 +202,7 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         self.replay_buffer.relabel = self._relabel
 
     def _excluded_save_params(self) -> list[str]:
-        excluded = super()._excluded_save_params() + ["adversarial"]  # type: ignore[misc]
+        excluded = super()._excluded_save_params() + ["adversarial", "_disc_stats", "_generator_training"]  # type: ignore[misc]
         if not isinstance(self.demonstrations, str):
             excluded.append("demonstrations")  # trajectories in memory are not copied into the zip
         return excluded
