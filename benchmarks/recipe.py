@@ -106,6 +106,8 @@ CONFIGS: dict[str, dict[str, Any]] = {
                                             normalize=True, gamma=0.98),
     "vecnorm_exp_short_pstart": _config({"reward": "exp", **SHORT_EPISODES, "protocol_start_probability": 0.25}, normalize=True,
                                         gamma=0.98),
+    "vecnorm_expsq_short_pstart": _config({"reward": "exp_squared", **SHORT_EPISODES, "protocol_start_probability": 0.25},
+                                          normalize=True, gamma=0.98),
     "vecnorm_negdist_short_dist": _config({"reward": "negative_distance", "disturbance_probability": 0.2, **SHORT_EPISODES},
                                           normalize=True, gamma=0.98),
 }

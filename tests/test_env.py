@@ -168,6 +168,7 @@ def test_reward_forms_give_their_formula(name):
         "reciprocal": 1 / (1 + 2 * d / 0.02),
         "negative_log": -np.log1p(2 * d / 0.02),
         "negative_distance": -d / 0.02,
+        "exp_squared": np.exp(-2 * d / 0.02) - (d / 0.2) ** 2,
     }[name]
     penalty = 0.5 * np.mean((np.array([1.0, -2.0, 0.5]) / 5.0) ** 2)
     assert reward == pytest.approx(base - penalty, rel=1e-9)

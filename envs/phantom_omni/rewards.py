@@ -10,7 +10,12 @@ name                 r(d)                            notes
 ``reciprocal``       1 / (1 + ς d / ϵ)               bounded (0, 1], long (1/d) tail
 ``negative_log``     −log(1 + ς d / ϵ)               unbounded below, logarithmic tail
 ``negative_distance`` −d / ϵ                         dense, linear in the error
+``exp_squared``      exp(−ς d / ϵ) − (d / 10ϵ)²       ``exp`` near the reference, quadratic far away
 ==================== =============================== ===============================================
+
+``exp_squared`` prices large errors as the RMSE does (quadratically) so that the protocol's start
+transient (23 cm of error, where ``exp`` is flat at ~0) is worth shortening: at 23 cm the quadratic
+term is −1.3, the whole range of the ``exp`` term; at 1 cm it is −0.0025.
 
 Any form can be combined with a torque penalty ``− c · mean_j (τ_j / τ_max)²``. The tracking metrics
 (AAE, RMSE, AAT) do not depend on the reward, so the choice only affects learning.
@@ -47,11 +52,17 @@ def negative_distance_reward(d: float, sensitivity: float, threshold: float) -> 
     return -d / threshold
 
 
+def exp_squared_reward(d: float, sensitivity: float, threshold: float) -> float:
+    """``exp(−ς d / ϵ) − (d / 10ϵ)²``: the ``exp`` reading plus a quadratic tail for large errors."""
+    return math.exp(-sensitivity * d / threshold) - (d / (10.0 * threshold)) ** 2
+
+
 REWARD_FUNCTIONS: dict[str, RewardFunction] = {
     "exp": exp_reward,
     "reciprocal": reciprocal_reward,
     "negative_log": negative_log_reward,
     "negative_distance": negative_distance_reward,
+    "exp_squared": exp_squared_reward,
 }
 
 
