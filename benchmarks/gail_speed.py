@@ -3,8 +3,11 @@
     python benchmarks/gail_speed.py --rounds 4 --steps 300
 
 Same env (``PhantomOmniTracking-v0``), same steps, same seeds, same networks, one torch thread; the
-pairs are measured alternately, round after round, in one process, and the ratio of medians is
-reported (target: ≥ 0.85, i.e. the adversarial part costs ≤ 15 %). Demonstrations: the
+pairs are measured back to back, in alternating order, round after round, in one process. The
+machine is a shared VM whose speed drifts by ±20 % from one round to the next, so each round's ratio
+(GAIL variant / its base, measured seconds apart) is the unit: the median of the per-round ratios is
+the result (target: ≥ 0.85, i.e. the adversarial part costs ≤ 15 %), with its quartiles; the ratio
+of the median rates is reported beside it. Demonstrations: the
 computed-torque controller. Writes ``benchmarks/results/gail_speed.{json,md}``.
 """
 
@@ -68,19 +71,26 @@ def main() -> None:
             for name in (base, gail) if _ % 2 == 0 else (gail, base):
                 rates[name].append(steps_per_second(models[name], args.steps))
     medians = {name: float(np.median(r)) for name, r in rates.items()}
-    ratios = {gail: medians[gail] / medians[base] for base, gail in pairs}
+    paired = {gail: np.array(rates[gail]) / np.array(rates[base]) for base, gail in pairs}
+    ratios = {gail: float(np.median(r)) for gail, r in paired.items()}
+    quartiles = {gail: np.percentile(r, [25, 75]).tolist() for gail, r in paired.items()}
+    ratio_of_medians = {gail: medians[gail] / medians[base] for base, gail in pairs}
     lines = ["# Cost of the adversarial part", "", f"Command: `python benchmarks/gail_speed.py --rounds {args.rounds} --steps {args.steps}`",
-             "", "Env steps/s (one gradient step per env step, batch 256), median over rounds, measured alternately.",
+             "", "Env steps/s (one gradient step per env step, batch 256), median over rounds; ratio = median of the",
+             "per-round ratios (each round measures a pair back to back), with its quartiles.",
              f"Load average at the end of the run: {', '.join(f'{v:.1f}' for v in os.getloadavg())} on {os.cpu_count()} CPUs.", "",
-             "| algorithm | env steps/s | baseline | ratio | target |", "|---|---|---|---|---|"]
+             "| algorithm | env steps/s | baseline | ratio (median of rounds) | quartiles | ratio of medians | target |",
+             "|---|---|---|---|---|---|---|"]
     for base, gail in pairs:
-        lines.append(f"| {base} | {medians[base]:.1f} | – | – | – |")
-        lines.append(f"| {gail} | {medians[gail]:.1f} | {base} | {ratios[gail]:.3f} | ≥ 0.85 |")
+        lines.append(f"| {base} | {medians[base]:.1f} | – | – | – | – | – |")
+        lines.append(f"| {gail} | {medians[gail]:.1f} | {base} | {ratios[gail]:.3f} | "
+                     f"{quartiles[gail][0]:.3f}–{quartiles[gail][1]:.3f} | {ratio_of_medians[gail]:.3f} | ≥ 0.85 |")
     report = "\n".join(lines) + "\n"
     print(report)
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "gail_speed.md").write_text(report)
     (RESULTS / "gail_speed.json").write_text(json.dumps({"rates": rates, "medians": medians, "ratios": ratios,
+                                                         "ratio_quartiles": quartiles, "ratio_of_medians": ratio_of_medians,
                                                          "rounds": args.rounds, "steps": args.steps}, indent=1))
 
 
