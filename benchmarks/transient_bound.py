@@ -17,6 +17,9 @@ Three numbers per axis, each the RMSE over the 3000 steps that the first ``--hor
   (same optimiser), summed: no single trajectory can do better on that axis (a lower bound, up to
   local minima).
 
+- each agent of ``--agents`` (``ALGO:PATH`` as ``python -m sb3_slgail.evaluate`` takes them; default:
+  the shipped SAC and RecurrentSAC): its first steps, the other steps and the whole episode.
+
 Compare with the paper's SL-GAIL RMSE (Table 2: 10.1 / 19.75 / 5.2 mm): a controller meets a cell only
 if its transient plus the rest of its episode fits under it. Writes
 ``benchmarks/results/transient_bound.{json,md}``.
@@ -40,6 +43,7 @@ from sb3_slgail.evaluation import geometric_floor, make_protocol_env, rollout  #
 from sb3_slgail.paper import PAPER_RESULTS  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
+SHIPPED = ("sac:trained-agents/sac/PhantomOmniTracking-v0_2", "recurrent_sac:trained-agents/recurrent_sac/PhantomOmniTracking-v0_1")
 TORQUE = 5.0
 
 
@@ -69,6 +73,7 @@ def optimise(base, horizon: int, objective, rng: np.random.Generator, n_random: 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--horizon", type=int, default=15, help="steps counted as the transient")
+    parser.add_argument("--agents", nargs="*", default=list(SHIPPED), help="ALGO:PATH of trained agents to split the same way")
     args = parser.parse_args()
     k = args.horizon
     env = make_protocol_env("PhantomOmniTracking-v0")
@@ -88,6 +93,15 @@ def main() -> None:
             per_step[step - 1, axis] = abs(errors_of(base, seq)[-1, axis])
             if per_step[step - 1, axis] < 1e-5:
                 break  # reached: every later step can be held at (near) zero
+    agents = {}
+    for spec in args.agents:
+        from sb3_slgail.agents import load_agent
+
+        agent = load_agent(spec)
+        vn = None if agent.vec_normalize_path is None else str(agent.vec_normalize_path)
+        errors = rollout(agent.policy, seeds=[0], env_kwargs=agent.env_kwargs, vec_normalize=vn).errors[0]
+        agents[spec] = {"transient_mm": contribution(errors[:k]).tolist(), "rest_mm": contribution(errors[k:]).tolist(),
+                        "total_rmse_mm": contribution(errors).tolist()}
     floor_target = geometric_floor(n_steps)
     result = {
         "horizon": k, "n_steps": n_steps,
@@ -97,12 +111,14 @@ def main() -> None:
                             "total_rmse_mm": contribution(ct_errors).tolist()},
         "best_open_loop_transient_mm": contribution(open_loop).tolist(),
         "per_step_minimum_transient_mm": contribution(per_step).tolist(),
+        "agents": agents,
         "geometric_floor_rmse_mm": (floor_target.rmse * 1e3).tolist(),
         "paper_slgail_rmse_mm": [v * 1e3 for v in PAPER_RESULTS["DFENV"]["SL-GAIL"]["rmse"]],
     }
     fmt = lambda v: " / ".join(f"{x:.2f}" for x in v)  # noqa: E731
     lines = ["# The protocol's start transient and the RMSE", "", "Command: `python benchmarks/transient_bound.py"
-             + (f" --horizon {k}`" if k != 15 else "`"), "",
+             + (f" --horizon {k}" if k != 15 else "")
+             + ("" if tuple(args.agents) == SHIPPED else " --agents " + " ".join(args.agents)) + "`", "",
              f"Initial error {fmt(result['initial_error_mm'])} mm (X / Y / Z). RMSE contributions over the {n_steps} "
              f"steps of the first {k} steps, mm per axis (see the script's docstring):", "",
              "| quantity | X / Y / Z (mm) |", "|---|---|",
@@ -113,6 +129,12 @@ def main() -> None:
              f"| per-step minimum (lower bound) | {fmt(result['per_step_minimum_transient_mm'])} |",
              f"| geometric floor, whole episode | {fmt(result['geometric_floor_rmse_mm'])} |",
              f"| paper's SL-GAIL RMSE (Table 2) | {fmt(result['paper_slgail_rmse_mm'])} |", ""]
+    if agents:
+        lines += ["Trained agents (DFENV, seed 0), the same split:", "",
+                  f"| agent | first {k} steps | other steps | whole episode |", "|---|---|---|---|"]
+        lines += [f"| `{spec}` | {fmt(v['transient_mm'])} | {fmt(v['rest_mm'])} | {fmt(v['total_rmse_mm'])} |"
+                  for spec, v in agents.items()]
+        lines.append("")
     report = "\n".join(lines)
     print(report)
     RESULTS.mkdir(parents=True, exist_ok=True)
