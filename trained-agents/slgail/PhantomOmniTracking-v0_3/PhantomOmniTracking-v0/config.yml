@@ -10,11 +10,14 @@
   - - env_kwargs
     - initial_noise: 0.05
       max_episode_steps: 500
+      protocol_start_probability: 0.25
       random_reference_phase: true
       reward: negative_distance
       start_near_reference: true
   - - gamma
     - 0.98
+  - - gradient_penalty
+    - 10.0
   - - gradient_steps
     - 1
   - - learning_rate
@@ -32,6 +35,6 @@
   - - train_freq
     - 1
   - - demonstrations
-    - trained-agents/slgail/PhantomOmniTracking-v0_1/demonstrations
+    - trained-agents/slgail/PhantomOmniTracking-v0_3/demonstrations
   - - normalize
     - '{''norm_obs'': True, ''norm_reward'': False}'
