@@ -40,6 +40,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--envs", nargs="+", default=["DFENV", "DENV"], choices=["DFENV", "DENV"])
     parser.add_argument("--env-kwargs", type=json.loads, default=None,
                         help="JSON env options the agents were trained with (e.g. '{\"observation_scale\": \"physical\"}')")
+    parser.add_argument("--initial-theta", nargs=3, type=float, default=None, metavar=("TH1", "TH2", "TH3"),
+                        help="start joint angles (rad) instead of SPEC's reading 0.3 0.3 0.8 of the paper's θ(0) "
+                             "(a sign may have been lost in print; see benchmarks/initial_state_readings.py)")
     parser.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic policy")
     parser.add_argument("--best", action="store_true", help="use best_model.zip of zoo run folders")
     parser.add_argument("--output", type=Path, default=None, help="folder for results.json and tables.md")
@@ -49,7 +52,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     torch.set_num_threads(1)
     from sb3_slgail.agents import load_agent
-    from sb3_slgail.evaluation import evaluate_tracking, geometric_floor
+    from sb3_slgail.evaluation import PROTOCOL, evaluate_tracking, geometric_floor
     from sb3_slgail.tables import all_tables
 
     specs = [parse_agent(a) for a in args.agent] + ([(None, args.controller)] if args.controller else [])
@@ -68,11 +71,15 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         start = time.time()
         env_kwargs = {**agent.env_kwargs, **(args.env_kwargs or {})}
         results[agent.label] = evaluate_tracking(agent.policy, args.seeds, args.envs, env_kwargs,
-                                                 agent.vec_normalize_path, deterministic=not args.stochastic)
+                                                 agent.vec_normalize_path, deterministic=not args.stochastic,
+                                                 initial_theta=args.initial_theta)
         results[agent.label]["source"] = agent.source
         print(f"evaluated {agent.label} in {time.time() - start:.1f} s", file=sys.stderr)
     floor = geometric_floor()
     tables = all_tables(results, floor)
+    if args.initial_theta is not None:
+        tables = (f"Start θ(0) = ({', '.join(f'{v:g}' for v in args.initial_theta)}) rad, not SPEC's reading (0.3, 0.3, 0.8); "
+                  "the geometric floor does not depend on it.\n\n" + tables)
     print(tables)
     if args.output is not None:
         args.output.mkdir(parents=True, exist_ok=True)
@@ -80,6 +87,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "agents": results,
             "geometric_floor": floor.as_dict(),
             "seeds": args.seeds,
+            "initial_theta": list(args.initial_theta or PROTOCOL["initial_theta"]),
             "command": " ".join(["python -m sb3_slgail.evaluate", *(argv if argv is not None else sys.argv[1:])]),
             "python": platform.python_version(),
         }

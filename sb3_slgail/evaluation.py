@@ -103,10 +103,21 @@ class Rollout:
         return [tracking_metrics(e, t) for e, t in zip(self.errors, self.torques)]
 
 
-def make_protocol_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> gym.Env:
-    """``gym.make(env_id)`` with the user's env options, the paper's protocol forced on top."""
+def make_protocol_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None,
+                      initial_theta: Sequence[float] | None = None) -> gym.Env:
+    """``gym.make(env_id)`` with the user's env options, the paper's protocol forced on top.
+
+    :param initial_theta: start joint angles (rad) instead of SPEC's reading (0.3, 0.3, 0.8) of the
+        printed θ(0), for the other sign readings (``benchmarks/initial_state_readings.py``); everything
+        else of the protocol stays
+    """
     kwargs = {k: v for k, v in (env_kwargs or {}).items() if k not in ("disturbance_probability",)}
     kwargs.update(PROTOCOL)
+    if initial_theta is not None:
+        theta = np.asarray(initial_theta, dtype=np.float64)
+        if theta.shape != (3,) or not np.all(np.isfinite(theta)):
+            raise ValueError(f"initial_theta must be 3 finite joint angles (rad), got {initial_theta!r}")
+        kwargs["initial_theta"] = tuple(theta.tolist())
     return gym.make(env_id, **kwargs)
 
 
@@ -118,6 +129,7 @@ def rollout(
     vec_normalize: VecNormalize | str | None = None,
     deterministic: bool = True,
     env_factory: Callable[[], gym.Env] | None = None,
+    initial_theta: Sequence[float] | None = None,
 ) -> Rollout:
     """Run one protocol episode per seed, side by side, and record errors, torques and positions.
 
@@ -130,11 +142,14 @@ def rollout(
         was trained with; applied to observations only, frozen
     :param deterministic: use the policy's deterministic action
     :param env_factory: build the env yourself instead (advanced; bypasses the protocol)
+    :param initial_theta: start joint angles instead of the protocol's (see :func:`make_protocol_env`)
     """
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ValueError("need at least one seed")
-    factory = env_factory or (lambda: make_protocol_env(env_id, env_kwargs))
+    if env_factory is not None and initial_theta is not None:
+        raise ValueError("give initial_theta or env_factory, not both (env_factory bypasses the protocol)")
+    factory = env_factory or (lambda: make_protocol_env(env_id, env_kwargs, initial_theta))
     envs = [factory() for _ in seeds]
     # Seed each env's own reset (VecEnv.seed(s) would give env i the seed s + i).
     obs = np.stack([env.reset(seed=seed)[0] for env, seed in zip(envs, seeds)])
@@ -186,8 +201,11 @@ def evaluate_tracking(
     env_kwargs: Mapping[str, Any] | None = None,
     vec_normalize: VecNormalize | str | None = None,
     deterministic: bool = True,
+    initial_theta: Sequence[float] | None = None,
 ) -> dict[str, Any]:
     """Evaluate ``policy`` on the paper's protocol; returns per-env mean/std/per-seed metrics and return.
+
+    ``initial_theta`` replaces the protocol's start angles (see :func:`make_protocol_env`).
 
     Result layout: ``{"DFENV": {"aae": {"mean": [..3], "std": [..3], "per_seed": [[..3], ...]},
     "rmse": ..., "aat": ..., "return": {...}, "seeds": [...]}, "DENV": ...}``.
@@ -196,7 +214,8 @@ def evaluate_tracking(
     for name in environments:
         if name not in ENVIRONMENTS:
             raise ValueError(f"unknown environment {name!r}; choose from {sorted(ENVIRONMENTS)}")
-        results[name] = summarise_rollout(rollout(policy, ENVIRONMENTS[name], seeds, env_kwargs, vec_normalize, deterministic))
+        results[name] = summarise_rollout(rollout(policy, ENVIRONMENTS[name], seeds, env_kwargs, vec_normalize, deterministic,
+                                                  initial_theta=initial_theta))
     return results
 
 

@@ -104,3 +104,32 @@ def test_cli_names_a_missing_model(tmp_path):
     with pytest.raises(SystemExit) as exc:
         evaluate_cli.main(["--agent", f"sac:{tmp_path / 'nope.zip'}"])
     assert exc.value.code == 2
+
+
+def test_initial_theta_replaces_only_the_start_angles():
+    env = make_protocol_env("PhantomOmniTracking-v0", {"observation_scale": "physical"}, initial_theta=(0.3, 0.3, -0.8))
+    base = env.unwrapped
+    np.testing.assert_allclose(base.initial_theta, [0.3, 0.3, -0.8])
+    assert base.initial_noise == 0.0 and not base.start_near_reference and base.max_episode_steps == 3000
+    _, info = env.reset(seed=0)
+    # SPEC's reading starts 156 mm off in Z; the θ3 sign flip only 22 mm.
+    assert abs(info["tracking_error"][2]) == pytest.approx(0.0224, abs=1e-3)
+    for bad in [(0.3, 0.3), (0.3, float("nan"), 0.8)]:
+        with pytest.raises(ValueError, match="initial_theta must be 3 finite"):
+            make_protocol_env("PhantomOmniTracking-v0", initial_theta=bad)
+    with pytest.raises(ValueError, match="not both"):
+        rollout(ComputedTorqueController(), initial_theta=(0.3, 0.3, -0.8), env_factory=lambda: env)
+
+
+def test_cli_initial_theta_is_recorded_and_changes_the_transient(tmp_path):
+    printed = tmp_path / "printed"
+    flipped = tmp_path / "flipped"
+    evaluate_cli.main(["--controller", "computed_torque", "--seeds", "0", "--envs", "DFENV", "--output", str(printed)])
+    evaluate_cli.main(["--controller", "computed_torque", "--seeds", "0", "--envs", "DFENV", "--output", str(flipped),
+                       "--initial-theta", "0.3", "0.3", "-0.8"])
+    a, b = (json.loads((d / "results.json").read_text()) for d in (printed, flipped))
+    assert a["initial_theta"] == [0.3, 0.3, 0.8] and b["initial_theta"] == [0.3, 0.3, -0.8]
+    rmse_z = [r["agents"]["computed-torque"]["DFENV"]["rmse"]["mean"][2] for r in (a, b)]
+    assert rmse_z[1] < 0.5 * rmse_z[0]  # 22 mm instead of 156 mm of initial Z error
+    assert "not SPEC's reading" in (flipped / "tables.md").read_text()
+    assert "not SPEC's reading" not in (printed / "tables.md").read_text()
