@@ -214,7 +214,9 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
 
     class EvalEvery(BaseCallback):
         def _on_step(self) -> bool:
-            if self.num_timesteps % eval_every == 0:
+            # The last evaluation waits until learn() returns: at this point the step's gradient update
+            # has not run yet, and the curve's last point must be the model that is saved and shipped.
+            if self.num_timesteps % eval_every == 0 and self.num_timesteps < steps:
                 evaluate(self.num_timesteps)
             return True
 
@@ -235,6 +237,19 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
     _write(path, record)
     shutil.rmtree(checkpoint, ignore_errors=True)
     return record
+
+
+def _final_point(record: dict[str, Any]) -> dict[str, Any]:
+    """A run's result for the summary: its final model's DFENV evaluation if it finished, else its last curve point.
+
+    Runs made before the curve's last point waited for the last gradient update evaluated that point one
+    update early; ``final`` always evaluates the saved model.
+    """
+    last = record["curve"][-1]
+    dfenv = (record.get("final") or {}).get("DFENV")
+    if not dfenv:
+        return last
+    return {**last, **{k: dfenv[k]["mean"] for k in ("aae", "rmse", "aat")}}
 
 
 def _write(path: Path, record: dict[str, Any]) -> None:
@@ -269,14 +284,15 @@ def report() -> None:
         "",
         "Evaluation: deterministic policy, paper protocol (fixed start, 3000 steps, paper reference).",
         "Final AAE/RMSE in mm per axis (X, Y, Z) and AAT in N·m per joint, DFENV, median over seeds",
-        "(each seed's value is its last evaluation). Made by `python benchmarks/recipe.py run ...` then",
+        "(each seed's value is the evaluation of its final, saved model; a run stopped early: its last",
+        "evaluation). Made by `python benchmarks/recipe.py run ...` then",
         "`python benchmarks/recipe.py report`; the per-run JSONs beside this file hold every curve.",
         "",
         "| algo | config | budget | seeds | AAE X | AAE Y | AAE Z | RMSE X | RMSE Y | RMSE Z | AAT 1 | AAT 2 | AAT 3 | DENV AAE (X, Y, Z) | wall time/seed (s) |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for (algo, name), runs in sorted(groups.items()):
-        last = [r["curve"][-1] for r in runs if r["curve"]]
+        last = [_final_point(r) for r in runs if r["curve"]]
         if not last:
             continue
         aae = np.median([p["aae"] for p in last], axis=0) * 1e3

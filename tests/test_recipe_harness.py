@@ -81,3 +81,37 @@ def test_report_tabulates_every_run_and_draws_one_row_per_family(recipe, tmp_pat
     assert "| slgail_rsac_gp10 | vecnorm_negdist_short | 2000 | 1 | 7.0 |" in summary
     width, height = Image.open(tmp_path / "curves.png").size
     assert height > 0.4 * width  # three rows of panels, not one
+
+
+def test_summary_uses_the_final_models_evaluation(recipe, tmp_path, monkeypatch):
+    import json
+
+    monkeypatch.setattr(recipe, "RESULTS", tmp_path)
+    run = _fake_run("sac", "vecnorm_exp_short", 0, 3.0)
+    run["final"] = {"DFENV": {k: {"mean": [v] * 3} for k, v in (("aae", 2.5e-3), ("rmse", 6e-3), ("aat", 0.2))},
+                    "DENV": {"aae": {"mean": [9e-3] * 3}}}
+    (tmp_path / "sac__vecnorm_exp_short__seed0.json").write_text(json.dumps(run))
+    recipe.report()
+    assert "| sac | vecnorm_exp_short | 2000 | 1 | 2.5 | 2.5 | 2.5 | 6.0 | 6.0 | 6.0 | 0.20 |" in (tmp_path / "summary.md").read_text()
+
+
+def test_last_curve_point_evaluates_the_saved_model(recipe, tmp_path, monkeypatch):
+    """The evaluation at the budget runs after learn() returns, i.e. after the last gradient update."""
+    import sb3_slgail.evaluation as evaluation
+
+    seen = []
+
+    def fake_evaluate(model, seeds, environments, env_kwargs=None, vec_normalize=None, **_):
+        seen.append((model.num_timesteps, model._n_updates))
+        entry = {k: {"mean": [1e-3] * 3, "std": [0.0] * 3, "per_seed": [[1e-3] * 3]} for k in ("aae", "rmse", "aat")}
+        return {env: {**entry, "return": {"mean": -1.0}} for env in environments}
+
+    monkeypatch.setattr(evaluation, "evaluate_tracking", fake_evaluate)
+    monkeypatch.setattr(recipe, "RESULTS", tmp_path)
+    monkeypatch.setattr(recipe, "CHECKPOINTS", tmp_path / "checkpoints")
+    record = recipe.run_one("vecnorm_exp_short", 0, 40, 20, "sac", tag="_tiny",
+                            algo_kwargs={"learning_starts": 10, "buffer_size": 1000, "batch_size": 8})
+    final_updates = seen[-1][1]  # the 3-seed final evaluation, after learn()
+    assert [p["step"] for p in record["curve"]] == [20, 40]
+    assert seen[0] == (20, 9) and seen[1] == (40, final_updates) and final_updates == 30
+    assert (tmp_path / "checkpoints" / "sac_tiny__vecnorm_exp_short__seed0.final" / "model.zip").exists()
