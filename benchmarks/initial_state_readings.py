@@ -5,7 +5,7 @@
 SPEC §2 takes θ(0) = (0.3, 0.3, 0.8) rad as printed and warns that a sign may have been lost. The sign
 decides how far the tip starts from x_d(0) on each axis, and the start transient is what separates
 RMSE from AAE on an axis (a large initial error inflates RMSE_i = sqrt(mean e_i²) far more than
-AAE_i = mean |e_i|, Eqs. 27–28). So the paper's ratios RMSE_i / AAE_i (Table 2, DFENV, every method)
+AAE_i = mean |e_i|, Eqs. 27–28). So the paper's ratios RMSE_i / AAE_i (Tables 2–4, every method)
 carry a fingerprint of its initial error: an axis that starts far off has a large ratio.
 
 For each of the 8 sign readings this prints the initial error per axis and the RMSE / AAE ratio per
@@ -70,6 +70,7 @@ def main() -> None:
     parser.add_argument("--agents", nargs="*", default=list(SHIPPED), help="ALGO:PATH of trained agents to evaluate from each start")
     args = parser.parse_args()
     paper = {name: np.array(v["rmse"]) / np.array(v["aae"]) for name, v in PAPER_RESULTS["DFENV"].items()}
+    paper_denv = {name: np.array(v["rmse"]) / np.array(v["aae"]) for name, v in PAPER_RESULTS["DENV"].items()}
     rows = [reading(s) for s in itertools.product((1, -1), repeat=3)]
     for row in rows:
         row["rank_correlation_with_paper"] = {name: rank_correlation(np.abs(row["initial_error_mm"]), ratio)
@@ -78,9 +79,9 @@ def main() -> None:
     lines = ["# The paper's initial state: which sign reading its tables agree with", "",
              "Command: `python benchmarks/initial_state_readings.py"
              + ("" if tuple(args.agents) == SHIPPED else " --agents " + " ".join(args.agents)) + "` (see its docstring).", "",
-             "Paper, Table 2 (DFENV), RMSE / AAE per axis X / Y / Z:", "",
-             "| method | RMSE / AAE |", "|---|---|"]
-    lines += [f"| {name} | {fmt(ratio, 2)} |" for name, ratio in paper.items()]
+             "Paper, Tables 2–4, RMSE / AAE per axis X / Y / Z:", "",
+             "| method | DFENV | DENV |", "|---|---|---|"]
+    lines += [f"| {name} | {fmt(ratio, 2)} | {fmt(paper_denv[name], 2)} |" for name, ratio in paper.items()]
     lines += ["", "Each reading of θ(0): the initial error, computed torque's RMSE / AAE from that start, and Spearman's ρ "
               "between |initial error| per axis and each paper method's RMSE / AAE per axis (1 = same order):", "",
               "| θ(0) (rad) | initial error X / Y / Z (mm) | CT RMSE / AAE | ρ with " + ", ".join(paper) + " |",
@@ -93,8 +94,8 @@ def main() -> None:
     if args.agents:
         from sb3_slgail.agents import load_agent
 
-        lines += ["Trained agents (DFENV, seed 0) from each start: AAE and RMSE X / Y / Z (mm):", "",
-                  "| agent | θ(0) (rad) | AAE | RMSE |", "|---|---|---|---|"]
+        lines += ["Trained agents (DFENV, seed 0) from each start: AAE and RMSE X / Y / Z (mm), AAT 1 / 2 / 3 (N·m):", "",
+                  "| agent | θ(0) (rad) | AAE | RMSE | AAT |", "|---|---|---|---|---|"]
         for spec in args.agents:
             agent = load_agent(spec)
             vn = None if agent.vec_normalize_path is None else str(agent.vec_normalize_path)
@@ -102,15 +103,17 @@ def main() -> None:
             for theta in (row["initial_theta"] for row in rows):
                 m = rollout(agent.policy, seeds=[0], env_kwargs=agent.env_kwargs, vec_normalize=vn,
                             initial_theta=theta).metrics()[0]
-                agents[spec].append({"initial_theta": theta, "aae_mm": (m.aae * 1e3).tolist(), "rmse_mm": (m.rmse * 1e3).tolist()})
-                lines.append(f"| `{spec}` | {fmt(theta)} | {fmt(m.aae * 1e3)} | {fmt(m.rmse * 1e3)} |")
+                agents[spec].append({"initial_theta": theta, "aae_mm": (m.aae * 1e3).tolist(),
+                                     "rmse_mm": (m.rmse * 1e3).tolist(), "aat": m.aat.tolist()})
+                lines.append(f"| `{spec}` | {fmt(theta)} | {fmt(m.aae * 1e3)} | {fmt(m.rmse * 1e3)} | {fmt(m.aat, 2)} |")
         sl = PAPER_RESULTS["DFENV"]["SL-GAIL"]
-        lines += [f"| paper SL-GAIL | | {fmt(np.array(sl['aae']) * 1e3)} | {fmt(np.array(sl['rmse']) * 1e3)} |", ""]
+        lines += [f"| paper SL-GAIL | | {fmt(np.array(sl['aae']) * 1e3)} | {fmt(np.array(sl['rmse']) * 1e3)} | {fmt(sl['aat'], 2)} |", ""]
     report = "\n".join(lines)
     print(report)
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "initial_state_readings.md").write_text(report)
     (RESULTS / "initial_state_readings.json").write_text(json.dumps({"paper_ratio": {k: v.tolist() for k, v in paper.items()},
+                                                                     "paper_ratio_denv": {k: v.tolist() for k, v in paper_denv.items()},
                                                                      "readings": rows, "agents": agents}, indent=1))
 
 
