@@ -108,6 +108,10 @@ CONFIGS: dict[str, dict[str, Any]] = {
                                         gamma=0.98),
     "vecnorm_expsq_short_pstart": _config({"reward": "exp_squared", **SHORT_EPISODES, "protocol_start_probability": 0.25},
                                           normalize=True, gamma=0.98),
+    # The other reading of the paper's θ(0) (a sign lost in print, benchmarks/initial_state_readings.py):
+    # the protocol start of training and of the evaluation is (0.3, 0.3, −0.8); SPEC's reading stays the default.
+    "vecnorm_negdist_short_pstart_flip3": _config({"reward": "negative_distance", **SHORT_EPISODES, "protocol_start_probability": 0.25,
+                                                   "initial_theta": (0.3, 0.3, -0.8)}, normalize=True, gamma=0.98),
     "vecnorm_negdist_short_dist": _config({"reward": "negative_distance", "disturbance_probability": 0.2, **SHORT_EPISODES},
                                           normalize=True, gamma=0.98),
 }
@@ -131,7 +135,13 @@ def _algos() -> dict[str, tuple[type, str, dict[str, Any]]]:
 
 
 PROTOCOL_KEYS = ("max_episode_steps", "random_reference_phase", "start_near_reference", "initial_noise",
-                 "protocol_start_probability")
+                 "protocol_start_probability", "initial_theta")
+
+
+def evaluation_start(env_kwargs: dict[str, Any]) -> tuple[float, float, float] | None:
+    """The evaluation's θ(0): a configuration that trains from another reading of it is evaluated from there too."""
+    theta = env_kwargs.get("initial_theta")
+    return None if theta is None else tuple(float(v) for v in theta)
 
 
 def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demonstrations: str | None = None,
@@ -159,6 +169,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
     path = RESULTS / f"{algo}{tag}__{name}__seed{seed}.json"
     env_kwargs = cfg["env_kwargs"]
     eval_kwargs = {k: v for k, v in env_kwargs.items() if k not in PROTOCOL_KEYS}
+    start_theta = evaluation_start(env_kwargs)
     venv = make_vec_env("PhantomOmniTracking-v0", n_envs=1, seed=seed, env_kwargs=env_kwargs)
     if cfg["normalize"]:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
@@ -202,7 +213,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
 
     def evaluate(step: int) -> None:
         res = evaluate_tracking(model, seeds=[0], environments=["DFENV"], env_kwargs=eval_kwargs,
-                                vec_normalize=model.get_vec_normalize_env())["DFENV"]
+                                vec_normalize=model.get_vec_normalize_env(), initial_theta=start_theta)["DFENV"]
         point = {"step": step, "wall_time": time.time() - start,
                  **{k: res[k]["mean"] for k in ("aae", "rmse", "aat")}, "return": res["return"]["mean"]}
         record["curve"].append(point)
@@ -230,7 +241,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
     if not record["curve"] or record["curve"][-1]["step"] != steps:
         evaluate(steps)
     final = evaluate_tracking(model, seeds=[0, 1, 2], environments=["DFENV", "DENV"], env_kwargs=eval_kwargs,
-                              vec_normalize=model.get_vec_normalize_env())
+                              vec_normalize=model.get_vec_normalize_env(), initial_theta=start_theta)
     record["final"] = final
     record["wall_time"] = time.time() - start
     record["complete"] = True

@@ -99,10 +99,11 @@ def test_last_curve_point_evaluates_the_saved_model(recipe, tmp_path, monkeypatc
     """The evaluation at the budget runs after learn() returns, i.e. after the last gradient update."""
     import sb3_slgail.evaluation as evaluation
 
-    seen = []
+    seen, starts = [], []
 
-    def fake_evaluate(model, seeds, environments, env_kwargs=None, vec_normalize=None, **_):
+    def fake_evaluate(model, seeds, environments, env_kwargs=None, vec_normalize=None, initial_theta=None, **_):
         seen.append((model.num_timesteps, model._n_updates))
+        starts.append(initial_theta)
         entry = {k: {"mean": [1e-3] * 3, "std": [0.0] * 3, "per_seed": [[1e-3] * 3]} for k in ("aae", "rmse", "aat")}
         return {env: {**entry, "return": {"mean": -1.0}} for env in environments}
 
@@ -115,3 +116,10 @@ def test_last_curve_point_evaluates_the_saved_model(recipe, tmp_path, monkeypatc
     assert [p["step"] for p in record["curve"]] == [20, 40]
     assert seen[0] == (20, 9) and seen[1] == (40, final_updates) and final_updates == 30
     assert (tmp_path / "checkpoints" / "sac_tiny__vecnorm_exp_short__seed0.final" / "model.zip").exists()
+
+    assert starts == [None, None, None]  # SPEC's reading of θ(0)
+
+
+def test_a_configuration_with_another_start_is_evaluated_from_it(recipe):
+    assert recipe.evaluation_start(recipe.CONFIGS["vecnorm_negdist_short_pstart"]["env_kwargs"]) is None
+    assert recipe.evaluation_start(recipe.CONFIGS["vecnorm_negdist_short_pstart_flip3"]["env_kwargs"]) == (0.3, 0.3, -0.8)

@@ -4,8 +4,10 @@
 # α lr 3e-4 (ent_coef_learning_rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256,
 # LSTM hidden 128, 1 layer, discriminator lr 1e-3.
 # The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
-# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
-# training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short_pstart: a quarter
+# of the 500-step episodes start as the protocol does, which the shipped SL-GAIL was trained with;
+# 3 seeds at 60k, median DFENV AAE 5.6 / 5.0 / 4.0 mm); they shape training only: evaluation
+# (python -m sb3_slgail.evaluate) always uses the paper protocol.
 # The env reward is never learned from here (only logged and used by the learning curves); it is
 # RecurrentSAC's (the expert's), so SL-GAIL's and SAC-LSTM's curves share one scale.
 #
@@ -23,6 +25,7 @@ PhantomOmniTracking-v0: &phantom
     random_reference_phase: true
     start_near_reference: true
     initial_noise: 0.05
+    protocol_start_probability: 0.25
   gamma: 0.98
   learning_rate: !!float 3e-4
   qf_learning_rate: !!float 3e-3
