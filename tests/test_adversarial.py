@@ -234,3 +234,22 @@ def test_sampling_outside_train_does_not_train_the_discriminator(trained_gail):
     for before, after in zip(weights, model.adversarial.reward_net.parameters()):
         th.testing.assert_close(before, after)
     assert model._gen_steps_since_disc == steps
+
+
+def test_discriminator_logits_of_a_loaded_model_use_the_given_vecnormalize(tmp_path, demos):
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), norm_reward=False)
+    model = SACGAIL("MlpPolicy", venv, demonstrations=demos, learning_starts=50, buffer_size=300,
+                    policy_kwargs=dict(net_arch=[16]), seed=0)
+    model.learn(120)
+    model.save(tmp_path / "gail.zip")
+    venv.save(tmp_path / "vecnormalize.pkl")
+    loaded = SACGAIL.load(tmp_path / "gail.zip", device="cpu")
+    statistics = VecNormalize.load(str(tmp_path / "vecnormalize.pkl"), DummyVecEnv([lambda: gym.make("Pendulum-v1")]))
+    obs = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, -1.0]], dtype=np.float32)
+    expected = model.discriminator_logits(obs, [[0.5], [-1.0]])
+    np.testing.assert_allclose(loaded.discriminator_logits(obs, [[0.5], [-1.0]], vec_normalize=statistics), expected, rtol=1e-5)
+    assert not np.allclose(loaded.discriminator_logits(obs, [[0.5], [-1.0]]), expected)  # unnormalised without it
+    with pytest.raises(ValueError, match="vec_normalize must be VecNormalize statistics"):
+        loaded.discriminator_logits(obs, [[0.5], [-1.0]], vec_normalize="vecnormalize.pkl")

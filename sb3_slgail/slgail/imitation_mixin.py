@@ -217,17 +217,22 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         self._load_expert()
 
     def discriminator_logits(self, obs: np.ndarray, actions: np.ndarray, next_obs: np.ndarray | None = None,
-                             dones: np.ndarray | None = None) -> np.ndarray:
+                             dones: np.ndarray | None = None, vec_normalize: Any | None = None) -> np.ndarray:
         """Logits f(s, a, s', done) for env-scale actions and raw observations (normalised like training).
 
         ``next_obs`` and ``dones`` matter only to reward nets that use them (e.g. imitation's
         ``BasicShapedRewardNet``, whose potential shaping reads s'); such a net needs ``next_obs``.
+        ``vec_normalize``: the training's ``VecNormalize`` statistics, for a model loaded without its
+        env (a saved ``vecnormalize.pkl``); by default the model's own env's, if it has one.
         """
         uses_next = getattr(self.adversarial.reward_net, "use_next_state", False) or hasattr(self.adversarial.reward_net, "potential")
         if next_obs is None and uses_next:
             raise ValueError(f"{type(self.adversarial.reward_net).__name__} reads the next observation: pass next_obs")
-        obs = self._normalize_expert_obs(np.asarray(obs, dtype=np.float32))
-        next_obs = obs if next_obs is None else self._normalize_expert_obs(np.asarray(next_obs, dtype=np.float32))
+        if vec_normalize is not None and not hasattr(vec_normalize, "normalize_obs"):
+            raise ValueError(f"vec_normalize must be VecNormalize statistics, got {type(vec_normalize).__name__}")
+        normalize = self._normalize_expert_obs if vec_normalize is None else vec_normalize.normalize_obs
+        obs = normalize(np.asarray(obs, dtype=np.float32))
+        next_obs = obs if next_obs is None else normalize(np.asarray(next_obs, dtype=np.float32))
         if next_obs.shape != obs.shape:
             raise ValueError(f"next_obs must have the shape of obs {obs.shape}, got {next_obs.shape}")
         dones = np.zeros(len(obs), dtype=np.float32) if dones is None else np.asarray(dones, dtype=np.float32).reshape(-1)
