@@ -13,6 +13,7 @@ from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
 from sb3_slgail.common.divergence import DivergenceGuardMixin
 from sb3_slgail.files import CheckedFilesMixin
 from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch, RewardRelabellingMixin
+from sb3_slgail.slgail.disc_input import DISC_OBS_SCALES, ExpertObsStandardizer, expert_obs_statistics
 
 __all__ = ["AdversarialImitationMixin", "DEFAULT_REWARD_NET_KWARGS"]
 
@@ -53,6 +54,7 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         disc_train_freq: int = 1,
         gradient_penalty: float = 0.0,
         reward_form: str = "logit",
+        disc_obs_scale: str = "training",
         replay_buffer_class: type | None = None,
         _init_setup_model: bool = True,
         **kwargs: Any,
@@ -63,6 +65,8 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
             raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
         if disc_train_freq < 1:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
+        if disc_obs_scale not in DISC_OBS_SCALES:
+            raise ValueError(f"unknown disc_obs_scale {disc_obs_scale!r}; choose one of {list(DISC_OBS_SCALES)}")
         if not (isinstance(reward_net_class, type) and issubclass(reward_net_class, RewardNet)):
             raise ValueError(f"reward_net_class must be a subclass of imitation's RewardNet, got {reward_net_class!r}")
         self.demonstrations = str(demonstrations) if isinstance(demonstrations, os.PathLike) else demonstrations
@@ -74,6 +78,8 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         self.disc_train_freq = int(disc_train_freq)
         self.gradient_penalty = float(gradient_penalty)
         self.reward_form = reward_form
+        self.disc_obs_scale = disc_obs_scale
+        self.disc_obs_stats: tuple[np.ndarray, np.ndarray] | None = None
         self._gen_steps_since_disc = 0
         self._generator_training = False
         self._disc_stats: dict[str, list[float]] = defaultdict(list)
@@ -101,6 +107,19 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         )
         self.replay_buffer.relabel = self._relabel
         self.adversarial.check_loss = self._check_tensor
+        self._set_disc_obs_transform()
+
+    def _set_disc_obs_transform(self) -> None:
+        """The discriminator's observation scale (``disc_obs_scale``, :mod:`sb3_slgail.slgail.disc_input`).
+
+        The expert statistics are fixed once (first demonstrations loaded, or restored by ``load``).
+        """
+        if self.disc_obs_scale == "expert" and self.disc_obs_stats is not None:
+            mean, std = self.disc_obs_stats
+            self.adversarial.obs_transform = ExpertObsStandardizer(
+                mean, std, lambda: getattr(self, "_vec_normalize_env", None), device=self.device)
+        else:
+            self.adversarial.obs_transform = None
 
     def _load_expert(self) -> None:
         """Read and validate the demonstrations against the env's spaces (clear errors, before training)."""
@@ -115,6 +134,9 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         low, high = self.action_space.low, self.action_space.high
         flat["acts"] = self.policy.scale_action(np.clip(flat["acts"], low, high)).astype(np.float32)
         self.adversarial.expert = flat
+        if self.disc_obs_scale == "expert" and self.disc_obs_stats is None:
+            self.disc_obs_stats = expert_obs_statistics(flat["obs"])
+            self._set_disc_obs_transform()
 
     def _spaces_holder(self) -> Any:
         class _Spaces:
@@ -230,7 +252,11 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
             raise ValueError(f"{type(self.adversarial.reward_net).__name__} reads the next observation: pass next_obs")
         if vec_normalize is not None and not hasattr(vec_normalize, "normalize_obs"):
             raise ValueError(f"vec_normalize must be VecNormalize statistics, got {type(vec_normalize).__name__}")
-        normalize = self._normalize_expert_obs if vec_normalize is None else vec_normalize.normalize_obs
+        transform = self.adversarial.obs_transform
+        if isinstance(transform, ExpertObsStandardizer):
+            normalize = transform.from_raw  # the discriminator's space straight from raw observations
+        else:
+            normalize = self._normalize_expert_obs if vec_normalize is None else vec_normalize.normalize_obs
         obs = normalize(np.asarray(obs, dtype=np.float32))
         next_obs = obs if next_obs is None else normalize(np.asarray(next_obs, dtype=np.float32))
         if next_obs.shape != obs.shape:
@@ -240,5 +266,6 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
             raise ValueError(f"dones must have one entry per observation ({len(obs)}), got {len(dones)}")
         acts = self.policy.scale_action(np.clip(np.asarray(actions, dtype=np.float32), self.action_space.low, self.action_space.high))
         as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
+        forward = self.adversarial.disc_space_logits if isinstance(transform, ExpertObsStandardizer) else self.adversarial.logits
         with th.no_grad():
-            return self.adversarial.logits(as_t(obs), as_t(acts), as_t(next_obs), as_t(dones)).cpu().numpy()
+            return forward(as_t(obs), as_t(acts), as_t(next_obs), as_t(dones)).cpu().numpy()

@@ -35,6 +35,9 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param disc_train_freq: train the discriminator every this many generator gradient steps
     :param gradient_penalty: weight of the discriminator's gradient penalty (0: none)
     :param reward_form: ``"logit"`` (default), ``"gail"`` or ``"log_d"``
+    :param disc_obs_scale: the discriminator's observations: ``"training"`` (as the generator sees them,
+        default) or ``"expert"`` (standardised by the demonstrations' per-dimension mean and spread, so
+        the gradient penalty's unit is the expert's spread; see :mod:`sb3_slgail.slgail.disc_input`)
     :param replay_buffer_class: must mix in ``RewardRelabellingMixin`` (default ``RelabellingSequenceReplayBuffer``)
     :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
     """
