@@ -253,3 +253,22 @@ def test_discriminator_logits_of_a_loaded_model_use_the_given_vecnormalize(tmp_p
     assert not np.allclose(loaded.discriminator_logits(obs, [[0.5], [-1.0]]), expected)  # unnormalised without it
     with pytest.raises(ValueError, match="vec_normalize must be VecNormalize statistics"):
         loaded.discriminator_logits(obs, [[0.5], [-1.0]], vec_normalize="vecnormalize.pkl")
+
+
+def test_slgail_next_state_reward_scores_each_windows_successor_states(demos):
+    """A state-only discriminator on s' (imitation's ``BasicRewardNet(use_state=False, use_action=False,
+    use_next_state=True)``): each window step's reward is f of that step's own next observation, which
+    is the following step's observation inside the window."""
+    kwargs = {"hid_sizes": (16,), "use_state": False, "use_action": False, "use_next_state": True}
+    model = SLGAIL("MlpLstmPolicy", "Pendulum-v1", demonstrations=demos, reward_net_kwargs=kwargs, learning_starts=50,
+                   buffer_size=1000, gradient_penalty=1.0, policy_kwargs=dict(net_arch=[16]), seed=0)
+    model.learn(150)
+    assert np.isfinite(model.logger.name_to_value["disc/grad_penalty"])
+    batch = model.replay_buffer.sample(16)
+    n, steps = batch.mask.shape
+    flat_next = batch.next_observations.reshape(n * steps, -1)
+    with th.no_grad():
+        expected = model.adversarial.reward_net(th.zeros_like(flat_next), th.zeros(n * steps, 1), flat_next, th.zeros(n * steps))
+    th.testing.assert_close(batch.rewards.reshape(-1), expected)
+    inside = (batch.mask[:, 1:] > 0) & (batch.dones[:, :-1] == 0)
+    th.testing.assert_close(batch.next_observations[:, :-1][inside], batch.observations[:, 1:][inside])
