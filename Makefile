@@ -21,7 +21,7 @@ test: install
 	$(PY) -m pytest -n 2 --durations=15 $(PYTEST_ARGS)
 
 reproduce: install
-	$(PY) -m sb3_slgail.reproduce $(REPRODUCE_ARGS)
+	$(PY) -m slgail_paper.reproduce $(REPRODUCE_ARGS)
 
 bench: install
 	$(PY) benchmarks/env_speed.py

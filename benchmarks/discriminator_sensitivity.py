@@ -20,7 +20,7 @@ axis after 60k steps, the early untrained episodes included), and a gradient pen
 spread instead (``sb3_slgail/slgail/disc_input.py``); the report gives e's standard deviation in whichever
 scale the discriminator saw (a steeper f there did not make SL-GAIL more precise: README, issue 5's
 results). Each ``--agent`` is
-``ALGO:PATH DEMONSTRATIONS`` (ALGO ``slgail`` or ``sac_gail``, PATH as ``python -m sb3_slgail.evaluate``
+``ALGO:PATH DEMONSTRATIONS`` (ALGO ``slgail`` or ``sac_gail``, PATH as ``python -m slgail_paper.evaluate``
 takes it, with its ``vecnormalize.pkl``); default: the shipped SL-GAIL with its demonstrations.
 Writes ``benchmarks/results/discriminator_sensitivity.{json,md}``.
 """
@@ -36,7 +36,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from sb3_slgail.agents import load_agent  # noqa: E402
+from slgail_paper.agents import load_agent  # noqa: E402
 from sb3_slgail.demonstrations import flatten_transitions, load_demonstrations  # noqa: E402
 from sb3_slgail.files import read_vecnormalize  # noqa: E402
 

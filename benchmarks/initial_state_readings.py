@@ -16,7 +16,7 @@ Then each agent of ``--agents`` (default: the shipped SAC, RecurrentSAC and SL-G
 SPEC's reading) is evaluated from every reading's start, to show what the reading does to the
 metrics that Table 2 compares.
 Writes ``benchmarks/results/initial_state_readings.{json,md}``. Nothing here changes the protocol:
-the evaluation keeps SPEC's reading (``python -m sb3_slgail.evaluate --initial-theta`` evaluates from
+the evaluation keeps SPEC's reading (``python -m slgail_paper.evaluate --initial-theta`` evaluates from
 another).
 """
 
@@ -33,8 +33,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from phantom_omni.controllers import ComputedTorqueController  # noqa: E402
-from sb3_slgail.evaluation import make_protocol_env, rollout  # noqa: E402
-from sb3_slgail.paper import PAPER_RESULTS  # noqa: E402
+from slgail_paper.evaluation import make_protocol_env, rollout  # noqa: E402
+from slgail_paper.paper import PAPER_RESULTS  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SHIPPED = ("sac:trained-agents/sac/PhantomOmniTracking-v0_2", "recurrent_sac:trained-agents/recurrent_sac/PhantomOmniTracking-v0_1",
@@ -92,7 +92,7 @@ def main() -> None:
     lines.append("")
     agents = {}
     if args.agents:
-        from sb3_slgail.agents import load_agent
+        from slgail_paper.agents import load_agent
 
         lines += ["Trained agents (DFENV, seed 0) from each start: AAE and RMSE X / Y / Z (mm), AAT 1 / 2 / 3 (N·m):", "",
                   "| agent | θ(0) (rad) | AAE | RMSE | AAT |", "|---|---|---|---|---|"]

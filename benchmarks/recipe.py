@@ -161,7 +161,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
     from stable_baselines3.common.vec_env import VecNormalize
 
     import phantom_omni  # noqa: F401
-    from sb3_slgail.evaluation import evaluate_tracking
+    from slgail_paper.evaluation import evaluate_tracking
 
     torch.set_num_threads(1)
     cfg = copy.deepcopy(CONFIGS[name])
@@ -362,7 +362,7 @@ def export(algo: str, name: str, seed: int, to: Path, tag: str = "", command: st
     """Copy a finished run's agent into rl-zoo's layout under ``to`` (``<algo>/<env>_<seed + 1>/``).
 
     Writes ``<env>.zip``, ``<env>/vecnormalize.pkl``, ``<env>/config.yml`` and ``<env>/args.yml`` as
-    the zoo does (so ``enjoy.py``, ``sb3_slgail.agents.load_agent`` and the reproduce pipeline read it),
+    the zoo does (so ``enjoy.py``, ``slgail_paper.agents.load_agent`` and the reproduce pipeline read it),
     ``evaluations.npz`` (the recipe's learning curve: paper-protocol return at each evaluation) and
     ``command.txt`` (how it was made and what it scored).
     """

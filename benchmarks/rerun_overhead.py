@@ -36,7 +36,7 @@ from phantom_omni import DENV_ID  # noqa: E402
 from phantom_omni.controllers import ComputedTorqueController  # noqa: E402
 from sb3_slgail import rerun_logging  # noqa: E402
 from sb3_slgail.callbacks import RerunCallback  # noqa: E402
-from sb3_slgail.evaluation import rollout  # noqa: E402
+from slgail_paper.evaluation import rollout  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -53,7 +53,7 @@ def rollout_logging(repeats: int, folder: Path) -> dict:
 
     def log_once(i: int) -> None:
         recording = rerun_logging.open_recording(str(folder / f"rollout_{i}.rrd"))
-        rerun_logging.log_rollout(recording, "controller/DENV", episode)
+        rerun_logging.log_rollout(recording, "controller/DENV", episode.episode())
         recording.flush()
         recording.disconnect()
 

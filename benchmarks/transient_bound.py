@@ -17,7 +17,7 @@ Three numbers per axis, each the RMSE over the 3000 steps that the first ``--hor
   (same optimiser), summed: no single trajectory can do better on that axis (a lower bound, up to
   local minima).
 
-- each agent of ``--agents`` (``ALGO:PATH`` as ``python -m sb3_slgail.evaluate`` takes them; default:
+- each agent of ``--agents`` (``ALGO:PATH`` as ``python -m slgail_paper.evaluate`` takes them; default:
   the shipped SAC and RecurrentSAC): its first steps, the other steps and the whole episode.
 
 Compare with the paper's SL-GAIL RMSE (Table 2: 10.1 / 19.75 / 5.2 mm): a controller meets a cell only
@@ -39,8 +39,8 @@ import numpy as np  # noqa: E402
 from scipy.optimize import minimize  # noqa: E402
 
 from phantom_omni.controllers import ComputedTorqueController  # noqa: E402
-from sb3_slgail.evaluation import geometric_floor, make_protocol_env, rollout  # noqa: E402
-from sb3_slgail.paper import PAPER_RESULTS  # noqa: E402
+from slgail_paper.evaluation import geometric_floor, make_protocol_env, rollout  # noqa: E402
+from slgail_paper.paper import PAPER_RESULTS  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SHIPPED = ("sac:trained-agents/sac/PhantomOmniTracking-v0_2", "recurrent_sac:trained-agents/recurrent_sac/PhantomOmniTracking-v0_1")
@@ -95,7 +95,7 @@ def main() -> None:
                 break  # reached: every later step can be held at (near) zero
     agents = {}
     for spec in args.agents:
-        from sb3_slgail.agents import load_agent
+        from slgail_paper.agents import load_agent
 
         agent = load_agent(spec)
         vn = None if agent.vec_normalize_path is None else str(agent.vec_normalize_path)

@@ -11,14 +11,11 @@ numeric ``obs``/``acts``/``rews``/``terminal`` columns with ``datasets.load_from
 and ``np.load(allow_pickle=True)`` on files). A set whose spaces do not match the env, a missing or
 corrupt folder, or non-finite values fail with a :class:`DemonstrationError` naming the problem.
 
-CLI::
-
-    python -m sb3_slgail.demonstrations --agent computed_torque --episodes 5 --output demos/ct
+From the command line, for the paper's env: ``python -m slgail_paper.demonstrations``.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import shutil
@@ -28,6 +25,11 @@ from typing import Any, Callable, Mapping, Sequence
 
 import gymnasium as gym
 import numpy as np
+from imitation.data import rollout
+from imitation.data.wrappers import RolloutInfoWrapper
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from sb3_slgail.common.vec_normalize import frozen_vec_normalize
 
 __all__ = ["DemonstrationError", "collect_demonstrations", "save_demonstrations", "load_demonstrations",
            "validate_demonstrations", "flatten_transitions", "META_FILE"]
@@ -60,17 +62,11 @@ def collect_demonstrations(
     :param deterministic: use the expert's deterministic action
     :return: a list of ``imitation.data.types.TrajectoryWithRew`` without infos
     """
-    from imitation.data import rollout
-    from imitation.data.wrappers import RolloutInfoWrapper
-    from stable_baselines3.common.vec_env import DummyVecEnv
-
-    from sb3_slgail.evaluation import _frozen_vecnormalize
-
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
     venv = DummyVecEnv([lambda: RolloutInfoWrapper(gym.make(env_id, **(env_kwargs or {})))])
     venv.seed(seed)
-    normalizer = _frozen_vecnormalize(vec_normalize, DummyVecEnv([lambda: gym.make(env_id, **(env_kwargs or {}))])) \
+    normalizer = frozen_vec_normalize(vec_normalize, DummyVecEnv([lambda: gym.make(env_id, **(env_kwargs or {}))])) \
         if vec_normalize is not None else None
 
     def act(obs: np.ndarray, state: Any, episode_start: np.ndarray):
@@ -219,36 +215,3 @@ def flatten_transitions(trajectories: Sequence) -> dict[str, np.ndarray]:
     acts = np.concatenate([np.asarray(t.acts) for t in trajectories]).astype(np.float32)
     dones = np.concatenate([np.eye(1, len(t.acts), len(t.acts) - 1)[0] * float(t.terminal) for t in trajectories])
     return {"obs": obs, "acts": acts, "next_obs": next_obs, "dones": dones.astype(np.float32)}
-
-
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m sb3_slgail.demonstrations", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--agent", required=True, help="computed_torque, ALGO:ZIP or ALGO:ZOO_RUN_FOLDER")
-    parser.add_argument("--env", default="PhantomOmniTracking-v0")
-    parser.add_argument("--episodes", type=int, default=5)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--env-kwargs", type=json.loads, default=None, help="JSON env options (override the agent's)")
-    parser.add_argument("--output", type=Path, required=True)
-    args = parser.parse_args(argv)
-    from sb3_slgail.agents import load_agent
-
-    try:
-        agent = load_agent(args.agent, env_id=args.env)
-    except ValueError as exc:
-        parser.exit(2, f"error: {exc}\n")
-    env_kwargs = {**agent.env_kwargs, **(args.env_kwargs or {})}
-    policy = agent.policy
-    if args.agent == "computed_torque":
-        from phantom_omni.controllers import ComputedTorqueController
-
-        policy = ComputedTorqueController.for_env(gym.make(args.env, **env_kwargs))
-    trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path)
-    out = save_demonstrations(trajectories, args.output, gym.make(args.env, **env_kwargs), args.env, env_kwargs)
-    returns = [float(np.sum(t.rews)) for t in trajectories]
-    print(f"saved {len(trajectories)} episodes ({sum(len(t.acts) for t in trajectories)} transitions) to {out}; "
-          f"return mean {np.mean(returns):.2f} ± {np.std(returns):.2f}")
-
-
-if __name__ == "__main__":
-    main()

@@ -38,6 +38,8 @@ from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
+from sb3_slgail.registry import ALGORITHMS, algorithm_class
+
 __all__ = [
     "BadFileError",
     "CheckedFilesMixin",
@@ -179,10 +181,8 @@ def _is_adversarial(algorithm: Type[BaseAlgorithm]) -> bool:
 
 
 def _known_algorithms() -> Dict[str, Type[BaseAlgorithm]]:
-    from sb3_slgail.agents import ALGORITHM_PATHS, algorithm_class
-
     known = {}
-    for name in ALGORITHM_PATHS:
+    for name in ALGORITHMS:
         try:
             known[name] = algorithm_class(name)
         except ValueError:  # an optional package is missing: it cannot have saved the file either
@@ -197,7 +197,7 @@ def check_model_file(path: PathLike, algorithm: Type[BaseAlgorithm]) -> None:
     :param algorithm: the class that will load it
     :raises BadFileError: missing, not a zip, truncated or corrupt (CRC), no or bad ``data`` entry, or
         saved by another algorithm: its policy class is not one of ``algorithm.policy_aliases`` but
-        another registered algorithm's (:data:`sb3_slgail.agents.ALGORITHM_PATHS`), or it holds a
+        another registered algorithm's (:data:`sb3_slgail.registry.ALGORITHMS`), or it holds a
         discriminator and ``algorithm`` is no GAIL algorithm, or the other way round
     """
     path = Path(path)

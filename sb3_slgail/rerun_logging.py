@@ -1,10 +1,10 @@
-"""Log Phantom Omni rollouts to Rerun: one entity subtree per rollout, sent in columns.
+"""Log manipulator tracking episodes to Rerun: one entity subtree per episode, sent in columns.
 
-Used by :class:`sb3_slgail.callbacks.RerunCallback` (training episodes) and ``python -m
-sb3_slgail.replay`` (evaluation rollouts). A rollout logged under ``prefix`` holds::
+Used by :class:`sb3_slgail.callbacks.RerunCallback` (training episodes) and by the paper experiment's
+replays (evaluation rollouts). An episode (:class:`TrackingEpisode`) logged under ``prefix`` holds::
 
-    prefix/world               ViewCoordinates (z up, metres; the shoulder is the origin), static
-    prefix/world/arm           LineStrips3D   base – elbow – tip, per step
+    prefix/world               ViewCoordinates (z up, metres; the arm's base is the origin), static
+    prefix/world/arm           LineStrips3D   the arm's links (base – … – tip), per step, if known
     prefix/world/tip           Points3D       tip x, per step
     prefix/world/tip_trail     LineStrips3D   the tip's last ``trail_length`` positions, per step
     prefix/world/target        Points3D       reference point x_d, per step
@@ -22,16 +22,13 @@ extra sequence timelines given (the callback adds ``training_step``). Everything
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
-
-from phantom_omni import dynamics
-from phantom_omni.dynamics import PhantomOmniParams
-from sb3_slgail.evaluation import Rollout
 
 __all__ = [
     "APPLICATION_ID",
@@ -40,6 +37,7 @@ __all__ = [
     "TRAINING_STEP_TIMELINE",
     "WORLD_ENTITIES",
     "SERIES_ENTITIES",
+    "TrackingEpisode",
     "open_recording",
     "log_rollout",
     "log_scalars",
@@ -61,7 +59,7 @@ SERIES_ENTITIES: tuple[str, ...] = ("error", "error_norm", "torque", "disturbanc
 _ARM_COLOR = (170, 170, 180)
 _TIP_COLOR = (255, 140, 30)
 _TARGET_COLOR = (60, 200, 90)
-_EYE_POSITION = (0.48, -0.28, 0.12)  # the same camera in every 3-D view, looking past the arm at the paper's curve
+_EYE_POSITION = (0.48, -0.28, 0.12)  # the same camera in every 3-D view, looking past the arm at its workspace
 _EYE_TARGET = (0.1, 0.08, 0.0)
 
 
@@ -91,38 +89,56 @@ def open_recording(path: str | None = None, viewer_url: str | None = None, appli
     return recording
 
 
+@dataclass
+class TrackingEpisode:
+    """Per-step records of one tracking episode of T steps (metres, seconds, the env's torque units).
+
+    :param tip: end-effector position x, (T, 3)
+    :param target: reference position x_d, (T, 3)
+    :param errors: tracking error e = x − x_d, (T, 3)
+    :param torques: applied joint torques, (T, n_joints)
+    :param disturbance: disturbance torques (zeros where none acts), (T, n_joints)
+    :param rewards: reward of each step, (T,)
+    :param times: simulated time after each step, (T,)
+    :param links: the arm's polyline (base, …, tip) at each step, (T, n_points, 3), or ``None``
+    """
+
+    tip: np.ndarray
+    target: np.ndarray
+    errors: np.ndarray
+    torques: np.ndarray
+    disturbance: np.ndarray
+    rewards: np.ndarray
+    times: np.ndarray
+    links: np.ndarray | None = None
+
+
 def log_rollout(
     recording: rr.RecordingStream,
     prefix: str,
-    rollout: Rollout,
-    index: int = 0,
+    episode: TrackingEpisode,
     label: str | None = None,
     extra_timelines: Mapping[str, np.ndarray] | None = None,
     trail_length: int = 100,
-    params: PhantomOmniParams | None = None,
 ) -> None:
-    """Send episode ``index`` of ``rollout`` under the entity ``prefix`` (layout in the module docstring).
+    """Send ``episode`` under the entity ``prefix`` (layout in the module docstring).
 
     :param recording: where to send it
-    :param prefix: entity path of the rollout's subtree
-    :param rollout: per-step records; needs ``joint_angles`` and ``times``
-    :param index: which episode (seed) of ``rollout``
+    :param prefix: entity path of the episode's subtree
+    :param episode: its per-step records
     :param label: name shown in the plot legends (default: ``prefix``)
     :param extra_timelines: more sequence timelines, name → one integer per step
     :param trail_length: number of past tip positions in the trail
-    :param params: physical parameters (for the elbow position); Table A1 by default
     """
-    if rollout.joint_angles is None or rollout.times is None:
-        raise ValueError("the rollout has no joint_angles/times; record it with sb3_slgail.evaluation.rollout")
     if trail_length < 1:
         raise ValueError(f"trail_length must be >= 1, got {trail_length}")
     label = label or prefix
-    tip = rollout.tip[index]
-    target = rollout.target[index]
+    tip = np.asarray(episode.tip, dtype=np.float64)
+    target = np.asarray(episode.target, dtype=np.float64)
     n_steps = tip.shape[0]
     indexes = [
         rr.TimeColumn(STEP_TIMELINE, sequence=np.arange(n_steps)),
-        rr.TimeColumn(SIM_TIME_TIMELINE, duration=rollout.times[:n_steps]),
+        rr.TimeColumn(SIM_TIME_TIMELINE, duration=np.asarray(episode.times)[:n_steps]),
     ]
     for name, values in (extra_timelines or {}).items():
         if len(values) != n_steps:
@@ -132,29 +148,30 @@ def log_rollout(
     def send(entity: str, columns) -> None:
         recording.send_columns(f"{prefix}/{entity}", indexes=indexes, columns=columns)
 
-    elbow = dynamics.elbow_position(rollout.joint_angles[index], params)
-    arm = np.stack([np.zeros_like(tip), elbow, tip], axis=1)  # (T, 3 points, 3)
     padded = np.concatenate([np.repeat(tip[:1], trail_length - 1, axis=0), tip])
     trail = np.lib.stride_tricks.sliding_window_view(padded, (trail_length, 3))[:, 0]  # (T, trail_length, 3)
 
     recording.log(f"{prefix}/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    recording.log(f"{prefix}/world/arm", rr.LineStrips3D.from_fields(colors=_ARM_COLOR, radii=0.006), static=True)
+    if episode.links is not None:
+        recording.log(f"{prefix}/world/arm", rr.LineStrips3D.from_fields(colors=_ARM_COLOR, radii=0.006), static=True)
+        send("world/arm", rr.LineStrips3D.columns(strips=np.asarray(episode.links, dtype=np.float64)))
     recording.log(f"{prefix}/world/tip", rr.Points3D.from_fields(colors=_TIP_COLOR, radii=0.009), static=True)
     recording.log(f"{prefix}/world/tip_trail", rr.LineStrips3D.from_fields(colors=_TIP_COLOR, radii=0.002), static=True)
     recording.log(f"{prefix}/world/target", rr.Points3D.from_fields(colors=_TARGET_COLOR, radii=0.009), static=True)
     recording.log(f"{prefix}/world/target_curve", rr.LineStrips3D([target], colors=_TARGET_COLOR, radii=0.0015),
                   static=True)
-    send("world/arm", rr.LineStrips3D.columns(strips=arm))
     send("world/tip", rr.Points3D.columns(positions=tip))
     send("world/tip_trail", rr.LineStrips3D.columns(strips=trail))
     send("world/target", rr.Points3D.columns(positions=target))
 
+    torques = np.asarray(episode.torques)
+    joints = range(1, torques.shape[1] + 1)
     series = {
-        "error": (rollout.errors[index], [f"{label} e_x", f"{label} e_y", f"{label} e_z"]),
-        "error_norm": (np.linalg.norm(rollout.errors[index], axis=1), [f"{label} ‖e‖"]),
-        "torque": (rollout.torques[index], [f"{label} τ1", f"{label} τ2", f"{label} τ3"]),
-        "disturbance": (np.any(rollout.disturbance[index] != 0, axis=1).astype(np.float64), [f"{label} τ_d on"]),
-        "reward": (rollout.rewards[index], [f"{label} r"]),
+        "error": (episode.errors, [f"{label} e_x", f"{label} e_y", f"{label} e_z"]),
+        "error_norm": (np.linalg.norm(episode.errors, axis=1), [f"{label} ‖e‖"]),
+        "torque": (torques, [f"{label} τ{j}" for j in joints]),
+        "disturbance": (np.any(np.asarray(episode.disturbance) != 0, axis=1).astype(np.float64), [f"{label} τ_d on"]),
+        "reward": (episode.rewards, [f"{label} r"]),
     }
     for entity, (values, names) in series.items():
         # plotting thousands of steps per pixel column: keep the on/off flag's peaks instead of averaging them

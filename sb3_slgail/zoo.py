@@ -1,7 +1,7 @@
 """rl-baselines3-zoo integration: our algorithms in rl_zoo3's own ``train.py`` and ``enjoy.py``.
 
 :func:`register` adds ``recurrent_sac``, ``slgail`` and ``sac_gail`` (every name of
-:data:`sb3_slgail.agents.ALGORITHM_PATHS` the zoo lacks) to rl_zoo3's ``ALGOS``, their Optuna samplers
+:data:`sb3_slgail.registry.ALGORITHMS` the zoo lacks) to rl_zoo3's ``ALGOS``, their Optuna samplers
 to ``HYPERPARAMS_SAMPLER``, and registers the Phantom Omni envs. :func:`train` and :func:`enjoy` then
 hand over to ``rl_zoo3.train.train()`` / ``rl_zoo3.enjoy.enjoy()`` — same flags, same ``logs/`` layout —
 with these extensions (rl_zoo3 2.2.1 lacks them):
@@ -54,7 +54,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_slgail.agents import ALGORITHM_PATHS, algorithm_class
+from sb3_slgail.registry import ALGORITHMS, algorithm_class
 from sb3_slgail.callbacks.checkpoint_callback import AtomicCheckpointCallback
 from sb3_slgail.checkpoints import Checkpoint, restore_replay_buffer
 from sb3_slgail.common.divergence import TrainingDivergedError
@@ -199,7 +199,7 @@ def register() -> None:
     from phantom_omni.registration import register_envs
 
     register_envs()
-    for name in ALGORITHM_PATHS:
+    for name in ALGORITHMS:
         if name not in ALGOS:
             ALGOS[name] = algorithm_class(name)
     for name, sampler in SAMPLERS.items():
@@ -277,7 +277,7 @@ class ZooExperimentManager(ExperimentManager):
             self._check_demonstrations(hyperparams.get("demonstrations"), source)
 
     def _check_demonstrations(self, path: Any, source: str) -> None:
-        make = f"python -m sb3_slgail.demonstrations --agent <expert> --env {self.env_name.gym_id} --output <folder>"
+        make = f"python -m slgail_paper.demonstrations --agent <expert> --env {self.env_name.gym_id} --output <folder>"
         if path is None:
             raise DemonstrationError(
                 f"{self.algo} on {self.env_name.gym_id} needs a demonstrations folder: set "

@@ -7,7 +7,8 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from phantom_omni.controllers import ComputedTorqueController
-from sb3_slgail.agents import algorithm_class, load_agent
+from sb3_slgail.registry import algorithm_class
+from slgail_paper.agents import load_agent
 
 ENV = "PhantomOmniTracking-v0"
 

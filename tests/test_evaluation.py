@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from phantom_omni.controllers import ComputedTorqueController
-from sb3_slgail import evaluate as evaluate_cli
-from sb3_slgail.evaluation import PROTOCOL, evaluate_tracking, geometric_floor, make_protocol_env, rollout, tracking_metrics
+from slgail_paper import evaluate as evaluate_cli
+from slgail_paper.evaluation import PROTOCOL, evaluate_tracking, geometric_floor, make_protocol_env, rollout, tracking_metrics
 
 
 def test_metrics_match_hand_computed_values():

@@ -97,7 +97,7 @@ def test_summary_uses_the_final_models_evaluation(recipe, tmp_path, monkeypatch)
 
 def test_last_curve_point_evaluates_the_saved_model(recipe, tmp_path, monkeypatch):
     """The evaluation at the budget runs after learn() returns, i.e. after the last gradient update."""
-    import sb3_slgail.evaluation as evaluation
+    import slgail_paper.evaluation as evaluation
 
     seen, starts = [], []
 

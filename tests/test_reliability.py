@@ -28,7 +28,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from pendulum_expert import PendulumExpert
 from sb3_slgail import SACGAIL, SLGAIL, RecurrentSAC
-from sb3_slgail.agents import load_agent
+from slgail_paper.agents import load_agent
 from sb3_slgail.callbacks import AtomicCheckpointCallback, DivergenceCallback
 from sb3_slgail.checkpoints import Checkpoint, continue_learning, latest_checkpoint, resume
 from sb3_slgail.common import SequenceReplayBuffer

@@ -14,16 +14,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sb3_slgail.reproduce.analysis import (Curve, aggregate_seeds, ci95_halfwidth, convergence_step, read_curve,
+from slgail_paper.reproduce.analysis import (Curve, aggregate_seeds, ci95_halfwidth, convergence_step, read_curve,
                                           training_summary, verdicts)
-from sb3_slgail.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS
-from sb3_slgail.reproduce.report import FILES
+from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS
+from slgail_paper.reproduce.report import FILES
 
 ENV_ID = "PhantomOmniTracking-v0"
 
 
 def reproduce(*args: str, cwd: Path, timeout: int = 900) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "sb3_slgail.reproduce", *args], cwd=cwd, text=True,
+    return subprocess.run([sys.executable, "-m", "slgail_paper.reproduce", *args], cwd=cwd, text=True,
                           capture_output=True, timeout=timeout, env={**os.environ, "OMP_NUM_THREADS": "1"})
 
 
@@ -73,7 +73,7 @@ def test_every_table_cell_is_a_finite_number(smoke) -> None:
 
 def test_computed_torque_row_matches_a_direct_evaluation(smoke) -> None:
     from phantom_omni.controllers import ComputedTorqueController
-    from sb3_slgail.evaluation import evaluate_tracking
+    from slgail_paper.evaluation import evaluate_tracking
 
     out, _ = smoke
     results = json.loads((out / "results.json").read_text())
@@ -170,7 +170,7 @@ def _zoo_run(folder: Path, reward: str | None, returns: list[float]) -> Path:
 def test_curves_know_their_reward_and_different_rewards_are_not_compared(tmp_path: Path) -> None:
     from PIL import Image
 
-    from sb3_slgail import plots
+    from slgail_paper import plots
 
     sac = read_curve(_zoo_run(tmp_path / "sac", "exp", [0.1, 0.6, 0.8, 0.8, 0.8]))
     lstm = read_curve(_zoo_run(tmp_path / "lstm", "negative_distance", [-9.0, -3.0, -1.0, -1.1, -0.9]))
@@ -205,8 +205,8 @@ def test_an_interrupted_stage_resumes_from_its_checkpoint(tmp_path: Path) -> Non
     import time
 
     from sb3_slgail.checkpoints import latest_checkpoint
-    from sb3_slgail.reproduce.analysis import read_curve
-    from sb3_slgail.reproduce.pipeline import plan, run_stages
+    from slgail_paper.reproduce.analysis import read_curve
+    from slgail_paper.reproduce.pipeline import plan, run_stages
 
     budget = dataclasses.replace(BUDGETS["smoke"], timesteps={a: 600 for a in ALGORITHMS}, save_freq=200, eval_freq=100)
     (stage,) = plan(tmp_path, budget, [0], algorithms=["sac"])

@@ -16,9 +16,10 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from phantom_omni import DENV_ID, dynamics
 from phantom_omni.controllers import ComputedTorqueController
-from sb3_slgail import rerun_logging, replay
+from sb3_slgail import rerun_logging
+from slgail_paper import replay
 from sb3_slgail.callbacks import RerunCallback
-from sb3_slgail.evaluation import make_protocol_env, rollout
+from slgail_paper.evaluation import make_protocol_env, rollout
 
 PER_STEP = rerun_logging.WORLD_ENTITIES + rerun_logging.SERIES_ENTITIES
 
@@ -56,7 +57,7 @@ def controller_recording(tmp_path_factory) -> tuple[Recording, np.ndarray, np.nd
     path = tmp_path_factory.mktemp("rrd") / "controller.rrd"
     episode = rollout(ComputedTorqueController(), DENV_ID, seeds=[0])
     recording = rerun_logging.open_recording(str(path), blueprint=rerun_logging.rollout_blueprint(["ct/DENV"]))
-    rerun_logging.log_rollout(recording, "ct/DENV", episode)
+    rerun_logging.log_rollout(recording, "ct/DENV", episode.episode())
     recording.flush()
     recording.disconnect()
 

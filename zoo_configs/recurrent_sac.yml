@@ -5,7 +5,7 @@
 # (transitions: 256 / sequence_length windows), LSTM hidden 128, 1 layer.
 # The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
-# training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+# training only: evaluation (python -m slgail_paper.evaluate) always uses the paper protocol.
 # RecurrentSAC keeps reward negative_distance (DFENV AAE 5.3/4.8/3.1 mm at 100k, one seed): with SB3 SAC's
 # winner, reward exp, it started tracking only between 40k and 50k steps (50k: 13.1/20.0/10.9 mm vs
 # 9.0/7.4/3.3 mm with negative_distance, one seed each).

@@ -5,7 +5,7 @@
 # The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_exp_short: DFENV AAE 2.8/2.5/2.0 mm
 # at 50k steps, median of 3 seeds, vs 12.9/15.9/12.2 mm with reward negative_distance); they shape
-# training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+# training only: evaluation (python -m slgail_paper.evaluate) always uses the paper protocol.
 # DivergenceCallback stops training at the first NaN/inf (observation, action, reward or loss), naming
 # the step; our own algorithms check that themselves.
 PhantomOmniTracking-v0: &phantom

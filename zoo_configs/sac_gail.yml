@@ -4,11 +4,11 @@
 # learning rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256, discriminator lr 1e-3.
 # The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
-# training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
+# training only: evaluation (python -m slgail_paper.evaluate) always uses the paper protocol.
 # The env reward is never learned from here (only logged and used by the learning curves); it is
 # RecurrentSAC's (the expert's), so SL-GAIL's and SAC-LSTM's curves share one scale.
 #
-# demonstrations: a folder written by `python -m sb3_slgail.demonstrations` (the paper: rollouts of a
+# demonstrations: a folder written by `python -m slgail_paper.demonstrations` (the paper: rollouts of a
 # trained SAC-LSTM), relative to the working directory; override with -params demonstrations:"'path'".
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 3e5
@@ -45,7 +45,7 @@ PhantomOmniTrackingDisturbed-v0:
   demonstrations: 'demos/PhantomOmniTrackingDisturbed-v0'
 
 # Quick checks; demonstrations e.g. from `python train.py --algo sac --env Pendulum-v1` and
-# `python -m sb3_slgail.demonstrations --agent sac:logs/sac/Pendulum-v1_1 --env Pendulum-v1 --output demos/Pendulum-v1`.
+# `python -m slgail_paper.demonstrations --agent sac:logs/sac/Pendulum-v1_1 --env Pendulum-v1 --output demos/Pendulum-v1`.
 Pendulum-v1: &pendulum
   n_timesteps: 20000
   policy: 'MlpPolicy'

@@ -7,11 +7,11 @@
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short_pstart: a quarter
 # of the 500-step episodes start as the protocol does, which the shipped SL-GAIL was trained with;
 # 3 seeds at 60k, median DFENV AAE 5.6 / 5.0 / 4.0 mm); they shape training only: evaluation
-# (python -m sb3_slgail.evaluate) always uses the paper protocol.
+# (python -m slgail_paper.evaluate) always uses the paper protocol.
 # The env reward is never learned from here (only logged and used by the learning curves); it is
 # RecurrentSAC's (the expert's), so SL-GAIL's and SAC-LSTM's curves share one scale.
 #
-# demonstrations: a folder written by `python -m sb3_slgail.demonstrations` (the paper: rollouts of a
+# demonstrations: a folder written by `python -m slgail_paper.demonstrations` (the paper: rollouts of a
 # trained SAC-LSTM), relative to the working directory; override with -params demonstrations:"'path'".
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 3e5
@@ -55,7 +55,7 @@ PhantomOmniTrackingDisturbed-v0:
   demonstrations: 'demos/PhantomOmniTrackingDisturbed-v0'
 
 # Quick checks; demonstrations e.g. from `python train.py --algo recurrent_sac --env PendulumNoVel-v1` and
-# `python -m sb3_slgail.demonstrations --agent recurrent_sac:logs/recurrent_sac/PendulumNoVel-v1_1 --env PendulumNoVel-v1 --output demos/PendulumNoVel-v1`.
+# `python -m slgail_paper.demonstrations --agent recurrent_sac:logs/recurrent_sac/PendulumNoVel-v1_1 --env PendulumNoVel-v1 --output demos/PendulumNoVel-v1`.
 Pendulum-v1: &pendulum
   n_timesteps: 20000
   policy: 'MlpLstmPolicy'

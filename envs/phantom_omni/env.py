@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 import gymnasium as gym
@@ -146,7 +147,8 @@ class PhantomOmniTrackingEnv(gym.Env):
 
     ## Info
     ``tracking_error`` (e, m), ``tip_position``, ``target_position``, ``torque`` (applied, after
-    saturation), ``disturbance`` (τ_d), ``joint_angles`` (θ, rad), ``time`` (s, since the episode start).
+    saturation), ``disturbance`` (τ_d), ``joint_angles`` (θ, rad), ``link_positions`` (shoulder, elbow,
+    tip; (3, 3), m), ``time`` (s, since the episode start).
 
     :param reference: reference name (``"paper"``, ``"figure_eight"``, ``"random"``) or a
         :class:`~phantom_omni.references.Reference`
@@ -327,8 +329,15 @@ class PhantomOmniTrackingEnv(gym.Env):
             "torque": tau,
             "disturbance": disturbance,
             "joint_angles": raw[0:3],
+            "link_positions": self._link_positions(raw[0:3], raw[6:9]),
             "time": self._step * self.dt,
         }
+
+    def _link_positions(self, theta: np.ndarray, tip: np.ndarray) -> np.ndarray:
+        """The arm as a polyline (3, 3): shoulder (origin), elbow (end of link 2, Eq. 4), tip."""
+        reach = self.params.l2 * math.cos(theta[1])
+        elbow = (reach * math.cos(theta[0]), reach * math.sin(theta[0]), self.params.l2 * math.sin(theta[1]))
+        return np.array([(0.0, 0.0, 0.0), elbow, tip])
 
     def render(self) -> np.ndarray | None:
         """An RGB image (240 × 480): top view (x–y) left, side view (x–z) right; reference green,

@@ -1,4 +1,4 @@
-"""SB3 callback that records training episodes of the Phantom Omni env and the training scalars to Rerun."""
+"""SB3 callback that records training episodes of a manipulator tracking env and the training scalars to Rerun."""
 
 from __future__ import annotations
 
@@ -9,20 +9,22 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import KVWriter
 
 from sb3_slgail import rerun_logging
-from sb3_slgail.evaluation import Rollout
 
-__all__ = ["RerunCallback"]
+__all__ = ["INFO_KEYS", "RerunCallback"]
 
-_INFO_KEYS = ("tracking_error", "torque", "tip_position", "target_position", "disturbance", "joint_angles", "time")
+INFO_KEYS = ("tip_position", "target_position", "tracking_error", "torque", "disturbance", "time")
+"""The info entries a recorded env must give at every step (``link_positions`` is optional)."""
 
 
 class RerunCallback(BaseCallback):
     """Record every ``log_every_episodes``-th training episode and SB3's logged scalars to Rerun.
 
-    Works with any SB3 algorithm trained on ``PhantomOmniTracking-v0`` / ``-Disturbed-v0`` (also
-    wrapped in Monitor / VecNormalize). While an episode of env ``env_index`` is recorded, each step
-    appends the info's error, torque, tip, target, disturbance and joint angles and the (unnormalised)
-    reward to a buffer; at the episode's end the buffer is sent in columns by
+    Works with any SB3 algorithm on any env whose step ``info`` holds :data:`INFO_KEYS`
+    (``tip_position``, ``target_position``, ``tracking_error`` (m, (3,)), ``torque`` and ``disturbance``
+    (per joint), ``time`` (s)) and, to draw the arm, ``link_positions`` ((n_points, 3), base to tip),
+    as the Phantom Omni env does; Monitor / VecNormalize wrappers are fine. While an episode of env
+    ``env_index`` is recorded, each step appends these and the (unnormalised) reward to a buffer; at
+    the episode's end the buffer is sent in columns by
     :func:`sb3_slgail.rerun_logging.log_rollout` under ``{root}/episode_{k:05d}`` (``k`` counts that
     env's episodes from 0), with the timelines ``step``, ``sim_time`` and ``training_step``
     (``model.num_timesteps``), and the default blueprint is re-sent to show that latest episode.
@@ -80,17 +82,10 @@ class RerunCallback(BaseCallback):
         self._episode = 0
         self._episode_steps = 0
         self._buffer: list[tuple[Any, ...]] = []
-        self._params = None
 
     def _init_callback(self) -> None:
         if self.env_index >= self.training_env.num_envs:
             raise ValueError(f"env_index {self.env_index} is out of range for {self.training_env.num_envs} envs")
-        try:
-            self._params = self.training_env.env_method("get_wrapper_attr", "params", indices=[self.env_index])[0]
-        except AttributeError as exc:
-            raise ValueError(
-                f"RerunCallback records PhantomOmniTracking envs; the training env has no params ({exc})"
-            ) from exc
         if self.recording is None:
             path = None if self.viewer_url else self.recording_path
             self.recording = rerun_logging.open_recording(path, self.viewer_url)
@@ -132,22 +127,25 @@ class RerunCallback(BaseCallback):
 
     def _record_step(self, i: int) -> None:
         info = self.locals["infos"][i]
+        missing = [key for key in INFO_KEYS if key not in info]
+        if missing:
+            raise ValueError(f"RerunCallback needs the env's info to hold {list(INFO_KEYS)}; env {i} lacks {missing}")
         vec_normalize = self.model.get_vec_normalize_env()
         reward = vec_normalize.get_original_reward()[i] if vec_normalize is not None else self.locals["rewards"][i]
-        self._buffer.append((*(info[k] for k in _INFO_KEYS), float(reward), self.num_timesteps))
+        self._buffer.append((*(info[k] for k in INFO_KEYS), info.get("link_positions"), float(reward), self.num_timesteps))
 
     def _log_episode(self) -> None:
-        errors, torques, tip, target, disturbance, theta, times, rewards, steps = (
-            np.asarray(column) for column in zip(*self._buffer)
+        tip, target, errors, torques, disturbance, times, links, rewards, steps = zip(*self._buffer)
+        episode = rerun_logging.TrackingEpisode(
+            tip=np.asarray(tip), target=np.asarray(target), errors=np.asarray(errors), torques=np.asarray(torques),
+            disturbance=np.asarray(disturbance), rewards=np.asarray(rewards), times=np.asarray(times),
+            links=None if any(link is None for link in links) else np.asarray(links),
         )
-        rollout = Rollout(errors=errors[None], torques=torques[None], tip=tip[None], target=target[None],
-                          disturbance=disturbance[None], rewards=rewards[None], joint_angles=theta[None],
-                          times=times)
         prefix = rerun_logging.entity_path(self.root, f"episode_{self._episode:05d}")
         rerun_logging.log_rollout(
-            self.recording, prefix, rollout, label=f"episode {self._episode}",
-            extra_timelines={rerun_logging.TRAINING_STEP_TIMELINE: steps},
-            trail_length=self.trail_length, params=self._params,
+            self.recording, prefix, episode, label=f"episode {self._episode}",
+            extra_timelines={rerun_logging.TRAINING_STEP_TIMELINE: np.asarray(steps)},
+            trail_length=self.trail_length,
         )
         self.recording.send_blueprint(rerun_logging.rollout_blueprint([prefix], sorted(self._writer.paths)))
         self.logged_episodes.append(self._episode)

@@ -14,40 +14,14 @@ Algorithm names follow rl-zoo (``sac``, ``td3``, ``ppo``, ``tqc``, ``ppo_lstm``,
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
+from sb3_slgail.registry import algorithm_class
 
-__all__ = ["ALGORITHM_PATHS", "LoadedAgent", "load_agent", "algorithm_class", "zoo_env_kwargs"]
-
-ALGORITHM_PATHS: dict[str, str] = {
-    "a2c": "stable_baselines3:A2C",
-    "ddpg": "stable_baselines3:DDPG",
-    "ppo": "stable_baselines3:PPO",
-    "sac": "stable_baselines3:SAC",
-    "td3": "stable_baselines3:TD3",
-    "tqc": "sb3_contrib:TQC",
-    "ppo_lstm": "sb3_contrib:RecurrentPPO",
-    "recurrent_sac": "sb3_slgail:RecurrentSAC",
-    "slgail": "sb3_slgail:SLGAIL",
-    "sac_gail": "sb3_slgail:SACGAIL",
-}
-
-
-def algorithm_class(name: str):
-    """The class registered under ``name`` (imported on demand)."""
-    try:
-        module, attr = ALGORITHM_PATHS[name.lower()].split(":")
-    except KeyError:
-        raise ValueError(f"unknown algorithm {name!r}; choose one of {sorted(ALGORITHM_PATHS)}") from None
-    try:
-        return getattr(importlib.import_module(module), attr)
-    except (ImportError, AttributeError) as exc:
-        raise ValueError(f"algorithm {name!r} ({ALGORITHM_PATHS[name]}) is not available: {exc}") from exc
-
+__all__ = ["LoadedAgent", "load_agent", "zoo_env_kwargs"]
 
 @dataclass
 class LoadedAgent:

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sb3_slgail.evaluation import Rollout  # noqa: E402
+from slgail_paper.evaluation import Rollout  # noqa: E402
 
 __all__ = ["COLORS", "color", "plot_learning_curves", "plot_tracking", "plot_dfenv_vs_denv"]
 
@@ -126,7 +126,7 @@ def plot_dfenv_vs_denv(results: Mapping[str, Mapping[str, Mapping]], rollouts: M
 
     :param results: per algorithm, ``{"DFENV": cell, "DENV": cell}`` with ``aae["mean"]`` in m
     :param rollouts: per algorithm, ``{"DFENV": Rollout, "DENV": Rollout}`` (the first seed is drawn)
-    :param paper: the paper's numbers (:data:`sb3_slgail.paper.PAPER_RESULTS`) for hollow markers
+    :param paper: the paper's numbers (:data:`slgail_paper.paper.PAPER_RESULTS`) for hollow markers
     """
     fig, axes = plt.subplots(3, 3, figsize=(15, 9), gridspec_kw={"width_ratios": [2, 2, 1.3]})
     for label, by_env in rollouts.items():

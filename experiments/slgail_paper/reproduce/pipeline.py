@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
-from sb3_slgail.reproduce.budgets import ALGORITHMS, GAIL_ALGORITHMS, Budget
+from slgail_paper.reproduce.budgets import ALGORITHMS, GAIL_ALGORITHMS, Budget
 
 __all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "stage_wall_times", "StageError"]
 

@@ -27,7 +27,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from sb3_slgail.reproduce.budgets import PAPER_EPISODE_STEPS
+from slgail_paper.reproduce.budgets import PAPER_EPISODE_STEPS
 
 __all__ = ["Curve", "read_curve", "run_reward", "aggregate_seeds", "convergence_step", "post_convergence_std",
            "relative_spread", "verdicts",
@@ -51,7 +51,7 @@ def ci95_halfwidth(values: np.ndarray) -> np.ndarray:
 
 
 def aggregate_seeds(per_seed: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """One env's cell values from several agents' :func:`~sb3_slgail.evaluation.evaluate_tracking` entries.
+    """One env's cell values from several agents' :func:`~slgail_paper.evaluation.evaluate_tracking` entries.
 
     Returns ``{metric: {"mean", "ci95", "std", "n", "over", "per_seed"}}`` plus ``return``; ``over`` says
     whether the interval is over training seeds or (one agent) over evaluation seeds.
@@ -89,7 +89,7 @@ class Curve:
 def run_reward(run_folder: Path) -> str:
     """The env reward a zoo run folder was trained and evaluated with: ``env_kwargs["reward"]`` of its
     ``<env>/config.yml`` (the env's default ``"exp"`` when the config sets none), ``"unknown"`` without a config."""
-    from sb3_slgail.agents import zoo_env_kwargs
+    from slgail_paper.agents import zoo_env_kwargs
 
     configs = sorted(Path(run_folder).glob("*/config.yml"))
     if not configs:

@@ -1,10 +1,10 @@
 """Replay trained policies and the computed-torque controller side by side in one Rerun recording.
 
-    python -m sb3_slgail.replay sac:logs/sac/PhantomOmniTracking-v0_1 --controller --output replay.rrd
-    python -m sb3_slgail.replay SAC=model.zip LSTM=recurrent_sac:other.zip --envs DENV --seed 3
+    python -m slgail_paper.replay sac:logs/sac/PhantomOmniTracking-v0_1 --controller --output replay.rrd
+    python -m slgail_paper.replay SAC=model.zip LSTM=recurrent_sac:other.zip --envs DENV --seed 3
     rerun replay.rrd
 
-Each AGENT is ``[LABEL=]SPEC`` with SPEC as in :mod:`sb3_slgail.agents` (``computed_torque``,
+Each AGENT is ``[LABEL=]SPEC`` with SPEC as in :mod:`slgail_paper.agents` (``computed_torque``,
 ``ALGO:ZIP`` or ``ALGO:ZOO_RUN_FOLDER``); the ``ALGO:`` part may be left out when it can be told
 from the path (a zoo run folder ``logs/<algo>/<env>_<n>/`` or a zip inside one) or from the zip's
 policy class. Every agent runs one deterministic protocol episode per environment, all with the same
@@ -25,7 +25,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 def infer_spec(spec: str) -> str:
     """``spec`` with its ``ALGO:`` prefix filled in when it is a bare path; unchanged otherwise."""
-    from sb3_slgail.agents import ALGORITHM_PATHS
+    from sb3_slgail.registry import ALGORITHMS
 
     if spec == "computed_torque" or ":" in spec:
         return spec
@@ -34,7 +34,7 @@ def infer_spec(spec: str) -> str:
         raise ValueError(f"agent {spec!r} is neither 'computed_torque', 'ALGO:PATH' nor an existing path")
     run_dir = path if path.is_dir() else path.parent
     for folder in (run_dir.parent, run_dir.parent.parent):
-        if folder.name in ALGORITHM_PATHS:
+        if folder.name in ALGORITHMS:
             return f"{folder.name}:{spec}"
     if path.is_file():
         try:
@@ -43,17 +43,17 @@ def infer_spec(spec: str) -> str:
         except (zipfile.BadZipFile, KeyError, ValueError) as exc:
             raise ValueError(f"{path} is not an SB3 model zip ({type(exc).__name__}: {exc})") from exc
         for part in module.split("."):
-            if part in ALGORITHM_PATHS:
+            if part in ALGORITHMS:
                 return f"{part}:{spec}"
     raise ValueError(f"cannot tell the algorithm of {spec}; write it as ALGO:{spec}")
 
 
 def main(argv: list[str] | None = None) -> Path | None:
     """Run the CLI; returns the ``.rrd`` written (``None`` when streaming to a viewer)."""
-    from sb3_slgail.evaluate import parse_agent
-    from sb3_slgail.evaluation import ENVIRONMENTS
+    from slgail_paper.evaluate import parse_agent
+    from slgail_paper.evaluation import ENVIRONMENTS
 
-    parser = argparse.ArgumentParser(prog="python -m sb3_slgail.replay", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m slgail_paper.replay", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("agents", nargs="*", metavar="AGENT", help="[LABEL=]SPEC of a trained model")
     parser.add_argument("--controller", action="store_true", help="add the computed-torque controller")
@@ -70,8 +70,8 @@ def main(argv: list[str] | None = None) -> Path | None:
 
     torch.set_num_threads(1)
     from sb3_slgail import rerun_logging
-    from sb3_slgail.agents import load_agent
-    from sb3_slgail.evaluation import rollout
+    from slgail_paper.agents import load_agent
+    from slgail_paper.evaluation import rollout
 
     specs = [parse_agent(a) for a in args.agents] + ([(None, "computed_torque")] if args.controller else [])
     if not specs:
@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> Path | None:
             except Exception as exc:  # a bad vecnormalize.pkl or a policy that does not fit the env
                 parser.exit(2, f"error: cannot run {agent.label} ({agent.source}) in {env}: "
                                f"{type(exc).__name__}: {exc}\n")
-            rerun_logging.log_rollout(recording, next(prefix), episode, label=f"{agent.label} {env}",
+            rerun_logging.log_rollout(recording, next(prefix), episode.episode(), label=f"{agent.label} {env}",
                                       trail_length=args.trail_length)
             aae = episode.metrics()[0].aae * 1000
             print(f"{agent.label} {env}: AAE x/y/z = {aae[0]:.2f}/{aae[1]:.2f}/{aae[2]:.2f} mm, "

@@ -1,9 +1,9 @@
 """Evaluate policies on the paper's protocol and print Tables 2–4 beside the paper's numbers.
 
-    python -m sb3_slgail.evaluate --agent computed_torque --seeds 0 1 2 --output results/yardstick
-    python -m sb3_slgail.evaluate --agent SAC=sac:logs/sac/PhantomOmniTracking-v0_1 --agent computed_torque
+    python -m slgail_paper.evaluate --agent computed_torque --seeds 0 1 2 --output results/yardstick
+    python -m slgail_paper.evaluate --agent SAC=sac:logs/sac/PhantomOmniTracking-v0_1 --agent computed_torque
 
-Each ``--agent`` is ``[LABEL=]SPEC`` with SPEC as in :mod:`sb3_slgail.agents` (``computed_torque``,
+Each ``--agent`` is ``[LABEL=]SPEC`` with SPEC as in :mod:`slgail_paper.agents` (``computed_torque``,
 ``ALGO:ZIP`` or ``ALGO:ZOO_RUN_FOLDER``). Writes ``results.json`` and ``tables.md`` to ``--output``.
 """
 
@@ -32,7 +32,7 @@ def parse_agent(text: str) -> tuple[str | None, str]:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    parser = argparse.ArgumentParser(prog="python -m sb3_slgail.evaluate", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m slgail_paper.evaluate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--agent", action="append", default=[], help="[LABEL=]SPEC; repeatable")
     parser.add_argument("--controller", choices=["computed_torque"], help="shorthand for --agent computed_torque")
@@ -51,9 +51,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)
-    from sb3_slgail.agents import load_agent
-    from sb3_slgail.evaluation import PROTOCOL, evaluate_tracking, geometric_floor
-    from sb3_slgail.tables import all_tables
+    from slgail_paper.agents import load_agent
+    from slgail_paper.evaluation import PROTOCOL, evaluate_tracking, geometric_floor
+    from slgail_paper.tables import all_tables
 
     specs = [parse_agent(a) for a in args.agent] + ([(None, args.controller)] if args.controller else [])
     if not specs:
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "geometric_floor": floor.as_dict(),
             "seeds": args.seeds,
             "initial_theta": list(args.initial_theta or PROTOCOL["initial_theta"]),
-            "command": " ".join(["python -m sb3_slgail.evaluate", *(argv if argv is not None else sys.argv[1:])]),
+            "command": " ".join(["python -m slgail_paper.evaluate", *(argv if argv is not None else sys.argv[1:])]),
             "python": platform.python_version(),
         }
         (args.output / "results.json").write_text(json.dumps(payload, indent=1))

@@ -23,7 +23,11 @@ import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import phantom_omni  # noqa: F401  (registers the envs)
-from phantom_omni import DENV_ID, DFENV_ID
+from phantom_omni import DENV_ID, DFENV_ID, dynamics
+from phantom_omni.dynamics import PhantomOmniParams
+from phantom_omni.metrics import TrackingMetrics, geometric_floor, tracking_metrics
+from sb3_slgail.common.vec_normalize import frozen_vec_normalize
+from sb3_slgail.rerun_logging import TrackingEpisode
 
 __all__ = [
     "PROTOCOL",
@@ -59,33 +63,6 @@ class Policy(Protocol):
 
 
 @dataclass
-class TrackingMetrics:
-    """AAE and RMSE per axis (m), AAT per joint (N·m) of one episode (Eqs. 27–29)."""
-
-    aae: np.ndarray
-    rmse: np.ndarray
-    aat: np.ndarray
-
-    def as_dict(self) -> dict[str, list[float]]:
-        return {"aae": self.aae.tolist(), "rmse": self.rmse.tolist(), "aat": self.aat.tolist()}
-
-
-def tracking_metrics(errors: np.ndarray, torques: np.ndarray) -> TrackingMetrics:
-    """Metrics of Eqs. 27–29 from errors (T, 3) in metres and applied torques (T, 3) in N·m."""
-    errors = np.asarray(errors, dtype=np.float64)
-    torques = np.asarray(torques, dtype=np.float64)
-    if errors.ndim != 2 or errors.shape[1] != 3 or torques.shape != errors.shape:
-        raise ValueError(f"errors and torques must both have shape (T, 3), got {errors.shape} and {torques.shape}")
-    if errors.shape[0] == 0:
-        raise ValueError("cannot compute tracking metrics of an empty episode")
-    return TrackingMetrics(
-        aae=np.mean(np.abs(errors), axis=0),
-        rmse=np.sqrt(np.mean(errors**2, axis=0)),
-        aat=np.mean(np.abs(torques), axis=0),
-    )
-
-
-@dataclass
 class Rollout:
     """Per-step records of a batch of evaluation episodes, arrays of shape (n_seeds, T, 3)."""
 
@@ -101,6 +78,16 @@ class Rollout:
 
     def metrics(self) -> list[TrackingMetrics]:
         return [tracking_metrics(e, t) for e, t in zip(self.errors, self.torques)]
+
+    def episode(self, index: int = 0, params: PhantomOmniParams | None = None) -> TrackingEpisode:
+        """Episode ``index`` as Rerun logging takes it, the arm drawn base – elbow – tip."""
+        if self.joint_angles is None or self.times is None:
+            raise ValueError("the rollout has no joint_angles/times; record it with slgail_paper.evaluation.rollout")
+        tip = self.tip[index]
+        links = np.stack([np.zeros_like(tip), dynamics.elbow_position(self.joint_angles[index], params), tip], axis=1)
+        return TrackingEpisode(tip=tip, target=self.target[index], errors=self.errors[index],
+                               torques=self.torques[index], disturbance=self.disturbance[index],
+                               rewards=self.rewards[index], times=self.times, links=links)
 
 
 def make_protocol_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None,
@@ -155,7 +142,7 @@ def rollout(
     obs = np.stack([env.reset(seed=seed)[0] for env, seed in zip(envs, seeds)])
     venv: VecEnv = DummyVecEnv([lambda env=env: env for env in envs])
     if vec_normalize is not None:
-        venv = _frozen_vecnormalize(vec_normalize, venv)
+        venv = frozen_vec_normalize(vec_normalize, venv)
         obs = venv.normalize_obs(obs)
     n_steps = envs[0].unwrapped.max_episode_steps
     n = len(seeds)
@@ -180,18 +167,6 @@ def rollout(
             rec["joint_angles"][i, t] = info["joint_angles"]
     venv.close()
     return Rollout(rewards=rewards, seeds=seeds, times=times, **rec)
-
-
-def _frozen_vecnormalize(stats: VecNormalize | str, venv: VecEnv) -> VecNormalize:
-    if isinstance(stats, VecNormalize):
-        wrapped = VecNormalize(venv, norm_obs=stats.norm_obs, norm_reward=False, clip_obs=stats.clip_obs)
-        wrapped.obs_rms = stats.obs_rms.copy() if hasattr(stats.obs_rms, "copy") else stats.obs_rms
-        wrapped.epsilon = stats.epsilon
-    else:
-        wrapped = VecNormalize.load(str(stats), venv)
-    wrapped.training = False
-    wrapped.norm_reward = False
-    return wrapped
 
 
 def evaluate_tracking(
@@ -229,17 +204,3 @@ def summarise_rollout(ro: Rollout) -> dict[str, Any]:
     returns = ro.rewards.sum(axis=1)
     entry["return"] = {"mean": float(returns.mean()), "std": float(returns.std()), "per_seed": returns.tolist()}
     return entry
-
-
-def geometric_floor(n_steps: int = 3000, dt: float = 0.01) -> TrackingMetrics:
-    """Error of the best possible tip path on the paper's reference: x_d projected onto the workspace.
-
-    SPEC §2: about 22 % of Eq. 25 lies outside ``|x| ≤ l2 + l3``; the closest reachable point is the
-    radial projection, so no controller can have a smaller error at any step. AAT is reported as 0.
-    """
-    from phantom_omni import dynamics
-    from phantom_omni.references import PaperReference
-
-    target = PaperReference().position(dt * np.arange(1, n_steps + 1))
-    best = dynamics.forward_kinematics(dynamics.inverse_kinematics(target))
-    return tracking_metrics(best - target, np.zeros_like(target))

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from sb3_slgail.evaluation import TrackingMetrics
-from sb3_slgail.paper import ALGORITHMS, PAPER_RESULTS
+from slgail_paper.evaluation import TrackingMetrics
+from slgail_paper.paper import ALGORITHMS, PAPER_RESULTS
 
 __all__ = ["table2", "table_dfenv_denv", "all_tables"]
 

@@ -1,8 +1,8 @@
 """Reproduce the SL-GAIL paper end to end: train, collect demonstrations, imitate, evaluate, report.
 
-    python -m sb3_slgail.reproduce                                   # evaluate the shipped trained-agents/
-    python -m sb3_slgail.reproduce --train --budget default --jobs 2 # retrain everything (about an hour)
-    python -m sb3_slgail.reproduce --train --budget paper --seeds 3  # the paper's episode counts
+    python -m slgail_paper.reproduce                                   # evaluate the shipped trained-agents/
+    python -m slgail_paper.reproduce --train --budget default --jobs 2 # retrain everything (about an hour)
+    python -m slgail_paper.reproduce --train --budget paper --seeds 3  # the paper's episode counts
 
 Stages (``--train``): SAC and SAC-LSTM through the zoo (``zoo_configs/``) → demonstrations from each
 seed's SAC-LSTM → SAC-GAIL and SL-GAIL on them → every agent and the computed-torque yardstick
@@ -11,13 +11,13 @@ the paper's numbers, verdicts on its claims), figures (Figs 5–9) and a Rerun r
 folder. Finished stages are skipped when the command is run again.
 """
 
-from sb3_slgail.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS, Budget
+from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS, Budget
 
 __all__ = ["ALGORITHMS", "BUDGETS", "LABELS", "Budget", "main"]
 
 
 def main(argv=None):
     """The command line (see the module docstring)."""
-    from sb3_slgail.reproduce.cli import main as _main
+    from slgail_paper.reproduce.cli import main as _main
 
     return _main(argv)

@@ -1,4 +1,4 @@
-"""Command line of :mod:`sb3_slgail.reproduce`."""
+"""Command line of :mod:`slgail_paper.reproduce`."""
 
 from __future__ import annotations
 
@@ -12,15 +12,15 @@ from typing import Any
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from sb3_slgail.reproduce import __doc__ as DOC  # noqa: E402
-from sb3_slgail.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
+from slgail_paper.reproduce import __doc__ as DOC  # noqa: E402
+from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "trained-agents"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m sb3_slgail.reproduce", description=DOC,
+    parser = argparse.ArgumentParser(prog="python -m slgail_paper.reproduce", description=DOC,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--train", action="store_true", help="train every stage from scratch instead of "
                         "evaluating the shipped agents")
@@ -42,10 +42,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)
-    from sb3_slgail.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
-    from sb3_slgail.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
+    from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
+    from slgail_paper.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
 
-    command = "python -m sb3_slgail.reproduce " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
+    command = "python -m slgail_paper.reproduce " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
     started = time.time()
     budget = BUDGETS[args.budget] if args.train else None
     out = args.output or Path("results") / (args.budget if args.train else "shipped")

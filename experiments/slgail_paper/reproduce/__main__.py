@@ -1,0 +1,3 @@
+from slgail_paper.reproduce.cli import main
+
+main()

@@ -1,3 +1,0 @@
-from sb3_slgail.reproduce.cli import main
-
-main()
