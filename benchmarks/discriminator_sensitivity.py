@@ -15,11 +15,10 @@ the experts were trained on: −0.25 per step at 5 mm).
 The discriminator sees VecNormalize-scaled observations (the training's statistics, as in training),
 where the error's standard deviation is that of everything the replay buffer ever held (≈ 50 mm per
 axis after 60k steps, the early untrained episodes included), and a gradient penalty of weight λ keeps
-‖∇f‖ near 1 in those units — both limit how steep f can be around the expert. With
-``disc_obs_scale="expert"`` the discriminator sees observations standardised by the demonstrations'
-spread instead (``sb3_slgail/slgail/disc_input.py``); the report gives e's standard deviation in whichever
-scale the discriminator saw (a steeper f there did not make SL-GAIL more precise: README, issue 5's
-results). Each ``--agent`` is
+‖∇f‖ near 1 in those units — both limit how steep f can be around the expert. (An option that
+standardised the discriminator's input by the demonstrations' spread made f steeper but SL-GAIL no
+more precise; it was removed in 0.2.0, its numbers are in ``benchmarks/results/discriminator_sensitivity.md``.)
+Each ``--agent`` is
 ``ALGO:PATH DEMONSTRATIONS`` (ALGO ``slgail`` or ``sac_gail``, PATH as ``python -m slgail_paper.evaluate``
 takes it, with its ``vecnormalize.pkl``); default: the shipped SL-GAIL with its demonstrations.
 Writes ``benchmarks/results/discriminator_sensitivity.{json,md}``.
@@ -70,10 +69,8 @@ def sensitivity(spec: str, demonstrations: str) -> dict:
         change[name] = [float((logits(shifted(obs, axis, d * 1e-3), shifted(next_obs, axis, d * 1e-3)) - base).mean())
                         for d in SHIFTS_MM]
     std = None if statistics is None else (np.sqrt(statistics.obs_rms.var[ERROR]) * 1e3).tolist()
-    scale = getattr(model, "disc_obs_scale", "training")
-    disc_std = (np.asarray(model.disc_obs_stats[1])[ERROR] * 1e3).tolist() if scale == "expert" else std
     return {"agent": spec, "demonstrations": demonstrations, "gradient_penalty": float(model.gradient_penalty),
-            "disc_obs_scale": scale, "error_std_in_discriminator_input_mm": disc_std,
+            "error_std_in_discriminator_input_mm": std,
             "n_transitions": int(len(acts)), "expert_abs_error_mm": (np.abs(obs[:, ERROR]).mean(axis=0) * 1e3).tolist(),
             "logit_mean": float(base.mean()), "logit_std": float(base.std()), "error_std_in_normalisation_mm": std,
             "shifts_mm": list(SHIFTS_MM), "logit_change": change}
@@ -95,7 +92,7 @@ def main() -> None:
              "transitions, and the env reward −‖e‖/ϵ the experts learnt from changes by −0.05 per mm.", ""]
     for row in rows:
         std = row["error_std_in_discriminator_input_mm"]
-        where = "the demonstrations' (disc_obs_scale expert)" if row["disc_obs_scale"] == "expert" else "the VecNormalize statistics"
+        where = "the VecNormalize statistics"
         lines += [f"`{row['agent']}` (λ = {row['gradient_penalty']:g}; {row['n_transitions']} transitions of "
                   f"`{row['demonstrations']}`, expert |e| {' / '.join(f'{v:.1f}' for v in row['expert_abs_error_mm'])} mm; "
                   f"logit {row['logit_mean']:.2f} ± {row['logit_std']:.2f}"

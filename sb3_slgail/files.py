@@ -16,8 +16,8 @@ instead of the zip, pickle or torch error underneath:
 
 :func:`atomic_write` writes a file so that a kill at any moment leaves either the old file or the
 complete new one: a temporary file in the same folder, ``fsync``, ``os.replace``, ``fsync`` of the folder.
-:class:`CheckedFilesMixin` gives an algorithm class these checks in its own ``load`` and
-``load_replay_buffer``.
+The algorithms' own ``load`` and ``load_replay_buffer`` are SB3's; the loaders and command lines of
+this package (rl-zoo integration, checkpoints, the paper experiment) call the functions here.
 """
 
 from __future__ import annotations
@@ -39,10 +39,10 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_slgail.registry import ALGORITHMS, algorithm_class
+from sb3_slgail.slgail.off_policy_gail import AdversarialImitationMixin
 
 __all__ = [
     "BadFileError",
-    "CheckedFilesMixin",
     "atomic_write",
     "check_model_file",
     "load_model",
@@ -175,8 +175,6 @@ def _policy_names(algorithm: Type[BaseAlgorithm]) -> set:
 
 
 def _is_adversarial(algorithm: Type[BaseAlgorithm]) -> bool:
-    from sb3_slgail.slgail.imitation_mixin import AdversarialImitationMixin
-
     return issubclass(algorithm, AdversarialImitationMixin)
 
 
@@ -239,9 +237,9 @@ def load_model(algorithm: Type[BaseAlgorithm], path: PathLike, env: Any = None, 
     :param kwargs: passed to ``algorithm.load`` (``device``, ``custom_objects``, hyperparameters, ...)
     :raises BadFileError: naming the file and the problem
     """
-    if issubclass(algorithm, CheckedFilesMixin):  # its load checks itself
-        return algorithm.load(path, env=env, **kwargs)
     path = Path(path)
+    if path.suffix == "" and not path.exists() and path.with_suffix(".zip").exists():
+        path = path.with_suffix(".zip")  # SB3 adds the suffix too
     check_model_file(path, algorithm)
     try:
         return algorithm.load(path, env=env, **kwargs)
@@ -267,9 +265,6 @@ def _unpickle(path: Path, what: str) -> Any:
 def load_replay_buffer(model: OffPolicyAlgorithm, path: PathLike, truncate_last_traj: bool = True) -> None:
     """``model.load_replay_buffer(path)`` as SB3 does it, with the buffer checked against the model.
 
-    For a :class:`CheckedFilesMixin` model this is its own ``load_replay_buffer`` (which may do more,
-    e.g. GAIL hooks its relabelling into the new buffer).
-
     :param model: the off-policy model that gets the buffer
     :param path: the replay buffer ``.pkl`` (a pickle: load only files you trust)
     :param truncate_last_traj: passed to SB3 (``HerReplayBuffer`` only)
@@ -277,10 +272,10 @@ def load_replay_buffer(model: OffPolicyAlgorithm, path: PathLike, truncate_last_
         the model's ``replay_buffer_class``, or filled in another env (spaces or number of envs differ);
         the model then keeps its previous buffer
     """
-    if isinstance(model, CheckedFilesMixin):
-        model.load_replay_buffer(path, truncate_last_traj)
-    else:
-        _load_checked_replay_buffer(model, Path(path), truncate_last_traj)
+    path = Path(path)
+    if path.suffix == "" and not path.exists():
+        path = path.with_suffix(".pkl")  # SB3 adds the suffix too
+    _load_checked_replay_buffer(model, path, truncate_last_traj)
 
 
 def _load_checked_replay_buffer(model: OffPolicyAlgorithm, path: Path, truncate_last_traj: bool) -> None:
@@ -340,29 +335,3 @@ def load_vecnormalize(path: PathLike, venv: VecEnv) -> VecNormalize:
             f"the env's {venv.observation_space})"
         ) from exc
     return vec_normalize
-
-
-# ------------------------------------------------------------------------------------------ mixin
-
-
-class CheckedFilesMixin:
-    """Mixin for an SB3 algorithm class: ``load`` and ``load_replay_buffer`` with this module's checks."""
-
-    @classmethod
-    def load(cls, path: PathLike, env: Any = None, **kwargs: Any):  # type: ignore[override]
-        """SB3's ``load`` after :func:`check_model_file`; errors name the file (see :func:`load_model`)."""
-        path = Path(path)
-        if path.suffix == "" and not path.exists() and path.with_suffix(".zip").exists():
-            path = path.with_suffix(".zip")  # SB3 adds the suffix too
-        check_model_file(path, cls)  # type: ignore[arg-type]
-        try:
-            return super().load(path, env=env, **kwargs)  # type: ignore[misc]
-        except Exception as exc:
-            raise _describe_load_error(path, cls, exc) from exc  # type: ignore[arg-type]
-
-    def load_replay_buffer(self, path: PathLike, truncate_last_traj: bool = True) -> None:
-        """SB3's ``load_replay_buffer`` with the checks of :func:`load_replay_buffer`."""
-        path = Path(path)
-        if path.suffix == "" and not path.exists():
-            path = path.with_suffix(".pkl")  # SB3 adds the suffix too
-        _load_checked_replay_buffer(self, path, truncate_last_traj)  # type: ignore[arg-type]

@@ -60,7 +60,7 @@ from sb3_slgail.checkpoints import Checkpoint, restore_replay_buffer
 from sb3_slgail.common.divergence import TrainingDivergedError
 from sb3_slgail.demonstrations import DemonstrationError
 from sb3_slgail.files import BadFileError, atomic_write, load_model, load_replay_buffer, load_vecnormalize
-from sb3_slgail.slgail.imitation_mixin import AdversarialImitationMixin
+from sb3_slgail.slgail.off_policy_gail import AdversarialImitationMixin
 
 __all__ = [
     "ZOO_CONFIGS",

@@ -73,15 +73,16 @@ def trained_gail(request, demos):
 
 def test_rewards_are_relabelled_with_the_current_discriminator(trained_gail):
     model = trained_gail
+    model.disc_train_freq = 10**9  # sampling below does not train the discriminator
     np.random.seed(123)
-    before = model.replay_buffer.sample(64).rewards.clone()
+    before = model._sample_replay(64).rewards.clone()
     np.random.seed(123)
-    raw = model.replay_buffer.sample_raw(64)
+    raw = model.replay_buffer.sample(64)
     assert not th.allclose(before, raw.rewards)  # not the env's reward
     for _ in range(20):
         model.adversarial.update(model._generator_batch(256))
     np.random.seed(123)
-    after = model.replay_buffer.sample(64)
+    after = model._sample_replay(64)
     assert not th.allclose(before, after.rewards)  # a stale reward would not have moved
     expected = model.adversarial.rewards(raw.observations, raw.actions, raw.next_observations, raw.dones)
     th.testing.assert_close(after.rewards.reshape(-1), expected.reshape(-1))
@@ -264,7 +265,8 @@ def test_slgail_next_state_reward_scores_each_windows_successor_states(demos):
                    buffer_size=1000, gradient_penalty=1.0, policy_kwargs=dict(net_arch=[16]), seed=0)
     model.learn(150)
     assert np.isfinite(model.logger.name_to_value["disc/grad_penalty"])
-    batch = model.replay_buffer.sample(16)
+    model.disc_train_freq = 10**9
+    batch = model._sample_replay(16)
     n, steps = batch.mask.shape
     flat_next = batch.next_observations.reshape(n * steps, -1)
     with th.no_grad():

@@ -38,14 +38,13 @@ def test_shift_moves_position_and_error_together(bench):
     np.testing.assert_array_equal(np.delete(moved, [8, 20], axis=1), np.delete(obs, [8, 20], axis=1))
 
 
-@pytest.mark.parametrize("disc_obs_scale", ["training", "expert"])
-def test_sensitivity_of_a_trained_discriminator(tmp_path, bench, disc_obs_scale):
+def test_sensitivity_of_a_trained_discriminator(tmp_path, bench):
     expert = ComputedTorqueController.for_env(gym.make("PhantomOmniTracking-v0", **ENV_KWARGS))
     demos = collect_demonstrations(expert, n_episodes=2, seed=0, env_kwargs=ENV_KWARGS)
     save_demonstrations(demos, tmp_path / "demos")
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("PhantomOmniTracking-v0", **ENV_KWARGS)]), norm_reward=False)
     model = SACGAIL("MlpPolicy", venv, demonstrations=demos, learning_starts=60, buffer_size=500,
-                    gradient_penalty=1.0, disc_obs_scale=disc_obs_scale, policy_kwargs=dict(net_arch=[16]), seed=0)
+                    gradient_penalty=1.0, policy_kwargs=dict(net_arch=[16]), seed=0)
     model.learn(200)
     model.save(tmp_path / "model.zip")
     venv.save(tmp_path / "vecnormalize.pkl")
@@ -55,9 +54,8 @@ def test_sensitivity_of_a_trained_discriminator(tmp_path, bench, disc_obs_scale)
     changes = np.array(list(row["logit_change"].values()))
     assert changes.shape == (3, len(bench.SHIFTS_MM)) and np.isfinite(changes).all() and np.abs(changes).max() > 0
     assert len(row["error_std_in_normalisation_mm"]) == 3
-    assert row["disc_obs_scale"] == disc_obs_scale
-    # e's spread in the scale the discriminator saw: the buffer's (VecNormalize) or the demonstrations' own.
-    expected = (venv.obs_rms.var[18:21] ** 0.5 if disc_obs_scale == "training" else model.disc_obs_stats[1][18:21]) * 1e3
+    # e's spread in the scale the discriminator saw: the buffer's (VecNormalize).
+    expected = venv.obs_rms.var[18:21] ** 0.5 * 1e3
     np.testing.assert_allclose(row["error_std_in_discriminator_input_mm"], expected, rtol=1e-4)
 
 

@@ -141,9 +141,6 @@ def test_corrupt_model_zips_are_named(tmp_path, zips, algo, case, message):
     cls = {"sac": SAC, "recurrent_sac": RecurrentSAC}[algo]
     with pytest.raises(BadFileError, match=f"^{re.escape(str(path))}: {message}"):
         load_model(cls, path)
-    if cls is RecurrentSAC:  # our algorithms' own load checks the same way
-        with pytest.raises(BadFileError, match=f"^{re.escape(str(path))}: {message}"):
-            RecurrentSAC.load(path)
 
 
 @pytest.mark.parametrize(
@@ -219,7 +216,7 @@ def test_bad_replay_buffers_are_named(tmp_path, buffers, case, message):
     model = tiny_recurrent()
     before = model.replay_buffer
     with pytest.raises(BadFileError, match=f"^{re.escape(str(path))}: {message}"):
-        model.load_replay_buffer(path)
+        load_replay_buffer(model, path)
     assert model.replay_buffer is before  # the model keeps its buffer
 
 
@@ -231,14 +228,21 @@ def test_bad_replay_buffer_for_sb3_algorithms(tmp_path, buffers):
 
 
 def test_gail_relabels_a_loaded_replay_buffer(tmp_path, demos):
-    """Regression: SB3's load_replay_buffer swapped in a buffer without the relabelling hook, so GAIL went
-    on training on the env's reward after every resume."""
+    """Regression: a loaded replay buffer once skipped the relabelling, so GAIL went on training on the
+    env's reward after every resume. Batches of a loaded buffer carry the discriminator's rewards."""
     for model in (SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, disc_batch_size=32, policy_kwargs=SMALL_NET, **SMALL),
                   tiny_recurrent(cls=SLGAIL, demonstrations=demos, disc_batch_size=32)):
         model.learn(60)
         model.save_replay_buffer(tmp_path / "buffer.pkl")
-        model.load_replay_buffer(tmp_path / "buffer.pkl")
-        assert model.replay_buffer.relabel == model._relabel
+        load_replay_buffer(model, tmp_path / "buffer.pkl")
+        model.disc_train_freq = 10**9  # no discriminator update in the sample below: rewards are comparable
+        np.random.seed(0)
+        batch = model._sample_replay(32)
+        expected = model.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
+        th.testing.assert_close(batch.rewards, expected.reshape(batch.rewards.shape))
+        np.random.seed(0)
+        stored = model.replay_buffer.sample(32, env=model._vec_normalize_env)
+        assert not th.allclose(stored.rewards, batch.rewards)  # the env's rewards were replaced
 
 
 # ------------------------------------------------------------------------------------------ bad VecNormalize files
@@ -350,7 +354,7 @@ def test_gail_checkpoint_restores_discriminator_and_its_optimizer(tmp_path, demo
     assert saved_state["param_groups"] == resumed_state["param_groups"]
     for index, state in saved_state["state"].items():
         assert all(th.equal(state[k], resumed_state["state"][index][k]) for k in ("exp_avg", "exp_avg_sq", "step"))
-    assert resumed.replay_buffer.size() == 100 and resumed.replay_buffer.relabel == resumed._relabel
+    assert resumed.replay_buffer.size() == 100
     continue_learning(resumed, 150)
     assert resumed.num_timesteps == 150
 
@@ -681,7 +685,6 @@ def test_sigkill_mid_run_resumes_from_the_checkpoint(killed_runs):
     load_replay_buffer(saved, checkpoint.replay_buffer)
     np.testing.assert_array_equal(final.replay_buffer.observations[:steps], saved.replay_buffer.observations[:steps])
     assert final.replay_buffer.episode_starts[steps].all()  # the episode that was cut restarts
-    assert final.replay_buffer.relabel == final._relabel
 
 
 @pytest.mark.slow

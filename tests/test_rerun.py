@@ -142,7 +142,7 @@ def test_callback_logs_every_nth_episode_during_learn(make_model, tmp_path):
 
 def test_callback_rejects_other_envs(tmp_path):
     model = SAC("MlpPolicy", "Pendulum-v1", learning_starts=10, policy_kwargs={"net_arch": [8]})
-    with pytest.raises(ValueError, match="PhantomOmniTracking"):
+    with pytest.raises(ValueError, match=r"RerunCallback needs the env's info to hold .*env 0 lacks \['tip_position'"):
         model.learn(5, callback=RerunCallback(recording_path=str(tmp_path / "x.rrd")))
     with pytest.raises(ValueError, match="log_every_episodes"):
         RerunCallback(log_every_episodes=0)

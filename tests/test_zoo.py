@@ -92,7 +92,7 @@ def zoo(tmp_path_factory: pytest.TempPathFactory):
                                "-params", *PARAMS[algo], *([f"demonstrations:'{demos}'"] if algo in GAIL else [])]
     try:
         # Wave 1: demonstrations, the plain trainings, the sweep workers, the failing commands.
-        runs.start("demos", "-m", "sb3_slgail.demonstrations", "--agent", "computed_torque", "--episodes", "2",
+        runs.start("demos", "-m", "slgail_paper.demonstrations", "--agent", "computed_torque", "--episodes", "2",
                    "--output", str(demos), "--env-kwargs", '{"max_episode_steps": 100}')
         for algo in ("sac", "recurrent_sac"):
             runs.start_train(f"train/{algo}", *train_args(algo))

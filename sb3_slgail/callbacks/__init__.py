@@ -1,7 +1,7 @@
 """SB3 callbacks of sb3-slgail."""
 
 from sb3_slgail.callbacks.checkpoint_callback import AtomicCheckpointCallback
-from sb3_slgail.callbacks.divergence_callback import DivergenceCallback
+from sb3_slgail.common.divergence import DivergenceCallback
 from sb3_slgail.callbacks.rerun_callback import RerunCallback
 
 __all__ = ["AtomicCheckpointCallback", "DivergenceCallback", "RerunCallback"]

@@ -1,27 +1,30 @@
 """Stop training at the first NaN/inf, naming where it appeared, instead of training on garbage.
 
-:class:`DivergenceGuardMixin` (on by default in RecurrentSAC, SACGAIL and SLGAIL) checks, at every env
-step, the action, the observation (and a terminal observation) and the reward before they are stored,
-and every loss before its optimizer step (for SB3's own ``train``, such as SACGAIL's SAC generator, the
-losses it logs right after each ``train`` call). The first non-finite value raises
+The checks live here; two places call them. :class:`~sb3_slgail.callbacks.DivergenceCallback` checks,
+for any SB3 algorithm, the reset observation, then at every env step the action, the observation (and
+a terminal observation) and the reward before the algorithm stores them, and the losses each ``train``
+call logged. RecurrentSAC, SACGAIL and SLGAIL add that callback to every ``learn`` (unless their
+``check_divergence`` is ``False``) and check each of their own losses with :func:`check_tensor` before
+its optimizer step, so a NaN loss never reaches the weights. The first non-finite value raises
 :class:`TrainingDivergedError` with the step (``num_timesteps``), the quantity and, for arrays, the env
-and the position. :class:`~sb3_slgail.callbacks.DivergenceCallback` does the env-side and logged-loss
-checks for any SB3 algorithm. (SB3's ``VecCheckNan`` wrapper checks the env side only.)
+and the position. (SB3's ``VecCheckNan`` wrapper checks the env side only.)
 """
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
 
 __all__ = [
-    "DivergenceGuardMixin",
+    "DivergenceCallback",
     "LOGGED_QUANTITIES",
     "TrainingDivergedError",
     "check_array",
     "check_logged_values",
+    "check_tensor",
     "check_transition",
 ]
 
@@ -120,45 +123,51 @@ def check_logged_values(values: Mapping[str, Any], step: int, detail: str = "") 
             raise TrainingDivergedError(LOGGED_QUANTITIES.get(key, key), step, f" ({key} = {value}{detail})")
 
 
-class DivergenceGuardMixin:
-    """Mixin for an SB3 off-policy algorithm: raise :class:`TrainingDivergedError` at the first NaN/inf.
+def check_tensor(quantity: str, values: th.Tensor, step: int) -> None:
+    """Raise :class:`TrainingDivergedError` if ``values`` (a loss, α, a batch of rewards) is not finite.
 
-    Checked: the reset observation, then at every env step the action, observation, terminal
-    observation and reward before they are stored (:func:`check_transition`); after every ``train``
-    call, the losses SB3 logged (:func:`check_logged_values`). Subclasses that own their losses call
-    :meth:`_check_tensor` on each loss before its optimizer step, so a NaN loss never reaches the weights. Costs a
-    few ``isfinite`` calls on small arrays per step. Set ``check_divergence = False`` on the class or the
-    model to turn it off.
+    :param quantity: its name in the error
+    :param values: the tensor, checked before it is used (e.g. before its optimizer step)
+    :param step: the model's ``num_timesteps``
+    """
+    if not bool(th.isfinite(values).all()):
+        raise TrainingDivergedError(quantity, step, f" ({_first_bad(values.detach().cpu().numpy())})")
+
+
+class DivergenceCallback(BaseCallback):
+    """Raise :class:`~sb3_slgail.common.divergence.TrainingDivergedError` at the first NaN/inf.
+
+    For any SB3 algorithm (RecurrentSAC, SACGAIL and SLGAIL add it to every ``learn`` themselves, and
+    also check their losses before each optimizer step). At the start of training: the reset
+    observation. At every env step: the action (the buffer's scaled action for off-policy
+    algorithms), the new observation, a done env's terminal observation and the reward, before the
+    algorithm stores them; before each rollout and at the end of training: the losses the last
+    ``train`` call logged (actor, critic, entropy coefficient, value and policy losses, ...). A loss
+    of SB3's own ``train`` is thus found after the update that produced it. From an rl-zoo
+    hyperparameter file::
+
+        callback:
+          - sb3_slgail.callbacks.DivergenceCallback
     """
 
-    check_divergence: bool = True
-    num_timesteps: int
+    def _on_training_start(self) -> None:
+        last_obs = getattr(self.model, "_last_obs", None)
+        if last_obs is not None:
+            check_array("observation", last_obs, self.model.num_timesteps)
 
-    def _setup_learn(self, *args: Any, **kwargs: Any):
-        result = super()._setup_learn(*args, **kwargs)  # type: ignore[misc]
-        if self.check_divergence and getattr(self, "_last_obs", None) is not None:
-            check_array("observation", self._last_obs, self.num_timesteps)  # type: ignore[attr-defined]
-        return result
+    def _on_step(self) -> bool:
+        actions = self.locals.get("buffer_actions", self.locals.get("actions"))
+        check_transition(
+            self.model.num_timesteps, actions, self.locals.get("new_obs"), self.locals.get("rewards"),
+            self.locals.get("dones", ()), self.locals.get("infos", ()),
+        )
+        return True
 
-    def _store_transition(
-        self,
-        replay_buffer: Any,
-        buffer_action: np.ndarray,
-        new_obs: Union[np.ndarray, Dict[str, np.ndarray]],
-        reward: np.ndarray,
-        dones: np.ndarray,
-        infos: List[Dict[str, Any]],
-    ) -> None:
-        if self.check_divergence:
-            check_transition(self.num_timesteps, buffer_action, new_obs, reward, dones, infos)
-        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)  # type: ignore[misc]
+    def _check_losses(self) -> None:
+        check_logged_values(self.model.logger.name_to_value, self.model.num_timesteps, ", after the last update")
 
-    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-        super().train(gradient_steps, batch_size)  # type: ignore[misc]
-        if self.check_divergence:
-            check_logged_values(self.logger.name_to_value, self.num_timesteps)  # type: ignore[attr-defined]
+    def _on_rollout_start(self) -> None:
+        self._check_losses()
 
-    def _check_tensor(self, quantity: str, values: th.Tensor) -> None:
-        """Raise if ``values`` (a loss, α, a batch of rewards) is not finite; call it before it is used."""
-        if self.check_divergence and not bool(th.isfinite(values).all()):
-            raise TrainingDivergedError(quantity, self.num_timesteps, f" ({_first_bad(values.detach().cpu().numpy())})")
+    def _on_training_end(self) -> None:
+        self._check_losses()

@@ -10,13 +10,10 @@ import torch as th
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.utils import get_schedule_fn, polyak_update, update_learning_rate
-from stable_baselines3.sac import SAC
 
-from sb3_slgail.common.divergence import DivergenceGuardMixin
 from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, SequenceReplayBufferSamples
+from sb3_slgail.common.sac_base import SACBase
 from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
-from sb3_slgail.files import CheckedFilesMixin
 from sb3_slgail.recurrent_sac.policies import LstmActor, LstmCritic, MlpLstmPolicy, SequenceCritic
 
 SelfRecurrentSAC = TypeVar("SelfRecurrentSAC", bound="RecurrentSAC")
@@ -64,7 +61,7 @@ def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
     return (values * mask).sum() / mask.sum().clamp(min=1.0)
 
 
-class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
+class RecurrentSAC(SACBase):
     """
     Soft Actor-Critic (Haarnoja et al. 2018, arXiv:1812.05905) with an LSTM actor: SAC-LSTM, the paper's
     Algorithm 1 (SPEC §4). SB3's SAC, trained on windows of ``sequence_length`` contiguous steps of one
@@ -84,13 +81,12 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
     when actions are random) and reset at episode starts. ``predict(obs, state, episode_start,
     deterministic)`` works as in sb3-contrib's RecurrentPPO.
 
-    Subclasses that change what a batch holds (e.g. rewards relabelled at sample time) override
-    :meth:`_sample_replay`, through which every replay sample passes.
-
+    Each gradient step of ``train`` is :meth:`_sample_replay` (a batch of windows) then
+    :meth:`_gradient_step`, as in :class:`~sb3_slgail.common.sac_base.SACBase`; subclasses that change
+    what a batch holds (e.g. rewards relabelled at sample time) override :meth:`_sample_replay`.
     Training stops with a ``TrainingDivergedError`` at the first NaN/inf in an action, observation or
     reward (before it is stored) or in a loss or α (before its optimizer step), naming the step and the
-    quantity (:class:`~sb3_slgail.common.divergence.DivergenceGuardMixin`). ``load`` and
-    ``load_replay_buffer`` name a bad file and what is wrong with it (:mod:`sb3_slgail.files`).
+    quantity (``check_divergence``, see :class:`~sb3_slgail.common.sac_base.SACBase`).
 
     :param policy: The policy model to use (``"MlpLstmPolicy"`` or a subclass of ``MlpLstmPolicy``)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -114,9 +110,14 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
     :param action_noise: Action noise added to the squashed actions (None by default)
     :param replay_buffer_class: A subclass of ``SequenceReplayBuffer`` (``None``: ``SequenceReplayBuffer``)
     :param replay_buffer_kwargs: Further keyword arguments of the replay buffer (not those set here)
+    :param optimize_memory_usage: Must be ``False`` (accepted for SB3 compatibility; the sequence buffer
+        stores next observations apart)
     :param ent_coef: Entropy coefficient α; ``'auto'`` (or ``'auto_0.1'`` for 0.1 as initial value) learns it
     :param target_update_interval: Update the target networks every ``target_update_interval`` gradient steps
     :param target_entropy: Target entropy H̄ when learning α (``'auto'``: −dim(action))
+    :param use_sde: Must be ``False`` (accepted for SB3 compatibility; gSDE does not apply to an LSTM actor)
+    :param sde_sample_freq: Unused (gSDE)
+    :param use_sde_at_warmup: Must be ``False`` (gSDE)
     :param stats_window_size: Window size for the rollout logging (episodes)
     :param tensorboard_log: The log location for tensorboard (if None, no logging)
     :param policy_kwargs: Additional arguments of the policy (``lstm_hidden_size``, ``n_lstm_layers``,
@@ -154,9 +155,13 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
         action_noise: Optional[ActionNoise] = None,
         replay_buffer_class: Optional[Type[SequenceReplayBuffer]] = None,
         replay_buffer_kwargs: Optional[Dict[str, Any]] = None,
+        optimize_memory_usage: bool = False,
         ent_coef: Union[str, float] = "auto",
         target_update_interval: int = 1,
         target_entropy: Union[str, float] = "auto",
+        use_sde: bool = False,
+        sde_sample_freq: int = -1,
+        use_sde_at_warmup: bool = False,
         stats_window_size: int = 100,
         tensorboard_log: Optional[str] = None,
         policy_kwargs: Optional[Dict[str, Any]] = None,
@@ -165,6 +170,12 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
+        if optimize_memory_usage:
+            raise ValueError("RecurrentSAC does not support optimize_memory_usage=True: its sequence replay buffer "
+                             "keeps next observations apart (windows need them at episode ends)")
+        if use_sde or use_sde_at_warmup:
+            raise ValueError("RecurrentSAC does not support use_sde=True: gSDE's noise is a function of the features of "
+                             "one observation, the LSTM actor's depend on the history")
         replay_buffer_kwargs = dict(replay_buffer_kwargs or {})
         self._check_sequence_arguments(
             batch_size, sequence_length, burn_in, hidden_state_init, replay_buffer_class, replay_buffer_kwargs
@@ -176,6 +187,8 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
             policy,
             env,
             learning_rate=learning_rate,
+            qf_learning_rate=qf_learning_rate,
+            ent_coef_learning_rate=ent_coef_learning_rate,
             buffer_size=buffer_size,
             learning_starts=learning_starts,
             batch_size=batch_size,
@@ -199,8 +212,6 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
         )
         if not (isinstance(self.policy_class, type) and issubclass(self.policy_class, MlpLstmPolicy)):
             raise ValueError(f"RecurrentSAC needs an MlpLstmPolicy (or a subclass), got {self.policy_class}")
-        self.qf_learning_rate = qf_learning_rate
-        self.ent_coef_learning_rate = ent_coef_learning_rate
         self.sequence_length = sequence_length
         self.burn_in = burn_in
         self.hidden_state_init = hidden_state_init
@@ -229,41 +240,6 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
         clashes = sorted(set(BUFFER_OWN_KWARGS) & set(replay_buffer_kwargs))
         if clashes:
             raise ValueError(f"pass {clashes} to RecurrentSAC itself, not in replay_buffer_kwargs")
-
-    def _setup_lr_schedule(self) -> None:
-        super()._setup_lr_schedule()
-        self.qf_lr_schedule = get_schedule_fn(self.learning_rate if self.qf_learning_rate is None else self.qf_learning_rate)
-        self.ent_coef_lr_schedule = get_schedule_fn(
-            self.learning_rate if self.ent_coef_learning_rate is None else self.ent_coef_learning_rate
-        )
-
-    def _setup_model(self) -> None:
-        super()._setup_model()
-        update_learning_rate(self.critic.optimizer, self.qf_lr_schedule(1))
-        if self.ent_coef_optimizer is not None:
-            update_learning_rate(self.ent_coef_optimizer, self.ent_coef_lr_schedule(1))
-
-    # ----------------------------------------------------------------------------------------- learning rates
-
-    def _optimizers(self) -> List[th.optim.Optimizer]:
-        return [self.actor.optimizer, self.critic.optimizer] + (
-            [self.ent_coef_optimizer] if self.ent_coef_optimizer is not None else []
-        )
-
-    def _update_learning_rate(self, optimizers: Union[List[th.optim.Optimizer], th.optim.Optimizer]) -> None:
-        """Set each optimizer's learning rate from its own schedule (actor, critic, α) and log it; SB3's
-        version would give all of them ``learning_rate``."""
-        own_schedules = {
-            id(self.actor.optimizer): ("train/learning_rate", self.lr_schedule),
-            id(self.critic.optimizer): ("train/qf_learning_rate", self.qf_lr_schedule),
-        }
-        if self.ent_coef_optimizer is not None:
-            own_schedules[id(self.ent_coef_optimizer)] = ("train/ent_coef_learning_rate", self.ent_coef_lr_schedule)
-        for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
-            key, schedule = own_schedules.get(id(optimizer), ("train/learning_rate", self.lr_schedule))
-            learning_rate = schedule(self._current_progress_remaining)
-            self.logger.record(key, learning_rate)
-            update_learning_rate(optimizer, learning_rate)
 
     # ----------------------------------------------------------------------------------------- rollouts
 
@@ -324,28 +300,6 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
 
     # ----------------------------------------------------------------------------------------- training
 
-    def _sample_replay(self, batch_size: int) -> SequenceReplayBufferSamples:
-        """Every replay sample ``train`` uses comes from here: override to change or relabel batches."""
-        return self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-
-    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-        self.policy.set_training_mode(True)
-        self._update_learning_rate(self._optimizers())
-        records: Dict[str, List[float]] = {"actor_loss": [], "critic_loss": [], "ent_coef": [], "ent_coef_loss": []}
-
-        for gradient_step in range(gradient_steps):
-            for key, value in self._gradient_step(self._sample_replay(batch_size)).items():
-                records[key].append(value)
-            if gradient_step % self.target_update_interval == 0:
-                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
-                polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
-
-        self._n_updates += gradient_steps
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for key, values in records.items():
-            if values:
-                self.logger.record(f"train/{key}", np.mean(values))
-
     def _gradient_step(self, batch: SequenceReplayBufferSamples) -> Dict[str, float]:
         """One SAC update on a batch of windows: temperature, critic, actor (in SB3's order)."""
         states = self._window_states(batch)
@@ -387,14 +341,10 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
             records["ent_coef"] = self.ent_coef_tensor.item()
             return self.ent_coef_tensor
         ent_coef = th.exp(self.log_ent_coef.detach())
-        self._check_tensor("entropy coefficient", ent_coef)
+        self._check_finite("entropy coefficient", ent_coef)
         ent_coef_loss = -(self.log_ent_coef * masked_mean(log_prob + self.target_entropy, mask)).sum()
-        self._check_tensor("entropy coefficient loss", ent_coef_loss)
-        self.ent_coef_optimizer.zero_grad()
-        ent_coef_loss.backward()
-        self.ent_coef_optimizer.step()
         records["ent_coef"] = ent_coef.item()
-        records["ent_coef_loss"] = ent_coef_loss.item()
+        records["ent_coef_loss"] = self._optimizer_step(self.ent_coef_optimizer, ent_coef_loss, "entropy coefficient loss")
         return ent_coef
 
     def _target_q_values(
@@ -419,11 +369,7 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
         current_q_values = self.critic(batch.observations, batch.actions, critic_states)
         squared_errors = ((current_q_values - target_q_values.unsqueeze(-1)) ** 2).sum(dim=-1)
         critic_loss = 0.5 * masked_mean(squared_errors, batch.mask)
-        self._check_tensor("critic loss", critic_loss)
-        self.critic.optimizer.zero_grad()
-        critic_loss.backward()
-        self.critic.optimizer.step()
-        return critic_loss.item()
+        return self._optimizer_step(self.critic.optimizer, critic_loss, "critic loss")
 
     def _update_actor(
         self,
@@ -438,11 +384,7 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
         with frozen(critic_parameters):
             min_q_pi = self.critic(batch.observations, actions_pi, critic_states).min(dim=-1).values
         actor_loss = masked_mean(ent_coef * log_prob - min_q_pi, batch.mask)
-        self._check_tensor("actor loss", actor_loss)
-        self.actor.optimizer.zero_grad()
-        actor_loss.backward()
-        self.actor.optimizer.step()
-        return actor_loss.item()
+        return self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
 
     def learn(
         self: SelfRecurrentSAC,

@@ -14,19 +14,21 @@ The generator's surrogate reward (the paper's Eq. 24, whose sign the PDF lost) i
 
 Off-policy (Discriminator-Actor-Critic, Kostrikov et al. 2019): generator batches for the
 discriminator come from the replay buffer, and rewards are **recomputed with the current
-discriminator each time a batch is sampled** (:class:`RewardRelabellingMixin`), so no reward in the
-buffer is ever stale and the env's own reward is never used for learning.
+discriminator each time a batch is sampled** (the algorithm's ``_sample_replay``, see
+:class:`~sb3_slgail.slgail.off_policy_gail.AdversarialImitationMixin`), so no reward in the buffer is
+ever stale and the env's own reward is never used for learning.
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
+import math
+from typing import Callable, NamedTuple
 
 import numpy as np
 import torch as th
 import torch.nn.functional as F
 
-__all__ = ["REWARD_FORMS", "AdversarialReward", "RewardRelabellingMixin", "ExpertBatch"]
+__all__ = ["REWARD_FORMS", "AdversarialReward", "ExpertBatch"]
 
 REWARD_FORMS: dict[str, Callable[[th.Tensor], th.Tensor]] = {
     "logit": lambda logits: logits,
@@ -56,10 +58,6 @@ class AdversarialReward:
     :param gradient_penalty: λ of the gradient penalty (0 disables it)
     :param normalize_obs: function applied to expert observations at every batch (the training
         VecNormalize's ``normalize_obs``, so expert and generator are normalised alike), or ``None``
-    :param obs_transform: maps observations as the generator sees them to the discriminator's input
-        (e.g. :class:`~sb3_slgail.slgail.disc_input.ExpertObsStandardizer`), applied to expert and
-        generator alike before the net *and* before the gradient penalty's interpolation, so the
-        penalty acts in the discriminator's own input space; ``None``: the identity
     :param device: torch device
     :param seed: seed of the expert-batch sampler
 
@@ -75,7 +73,6 @@ class AdversarialReward:
         reward_form: str = "logit",
         gradient_penalty: float = 0.0,
         normalize_obs: Callable[[np.ndarray], np.ndarray] | None = None,
-        obs_transform: Callable[[th.Tensor], th.Tensor] | None = None,
         device: th.device | str = "cpu",
         seed: int | None = None,
     ):
@@ -94,7 +91,6 @@ class AdversarialReward:
         self.reward_form = reward_form
         self.gradient_penalty = float(gradient_penalty)
         self.normalize_obs = normalize_obs
-        self.obs_transform = obs_transform
         self.device = th.device(device)
         self.rng = np.random.default_rng(seed)
         self.expert = expert
@@ -107,26 +103,16 @@ class AdversarialReward:
     # ---------------------------------------------------------------- forward passes
     def logits(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
         """f(s, a, s', d) for a flat batch (B, ...) → (B,), observations as the generator sees them."""
-        if self.obs_transform is not None:
-            obs, next_obs = self.obs_transform(obs), self.obs_transform(next_obs)
-        return self.disc_space_logits(obs, acts, next_obs, dones)
-
-    def disc_space_logits(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
-        """f on inputs already in the discriminator's space (after ``obs_transform``)."""
         return self.reward_net(obs, acts, next_obs, dones.reshape(-1).float())
-
-    def _to_disc_space(self, batch: ExpertBatch) -> ExpertBatch:
-        if self.obs_transform is None:
-            return batch
-        return batch._replace(observations=self.obs_transform(batch.observations),
-                              next_observations=self.obs_transform(batch.next_observations))
 
     @th.no_grad()
     def rewards(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
-        """Surrogate rewards for any leading batch shape (..., obs_dim) → (...)."""
+        """Surrogate rewards of a batch with any leading shape: actions (*lead, action_dim), observations
+        (*lead, *observation_shape) → rewards (*lead)."""
         lead = acts.shape[:-1]
-        flat = self.logits(obs.reshape(-1, obs.shape[-1]), acts.reshape(-1, acts.shape[-1]),
-                           next_obs.reshape(-1, next_obs.shape[-1]), dones.reshape(-1))
+        n = math.prod(lead)
+        flat = self.logits(obs.reshape(n, *obs.shape[len(lead):]), acts.reshape(n, acts.shape[-1]),
+                           next_obs.reshape(n, *next_obs.shape[len(lead):]), dones.reshape(n))
         return REWARD_FORMS[self.reward_form](flat).reshape(lead)
 
     # ---------------------------------------------------------------- training
@@ -155,9 +141,8 @@ class AdversarialReward:
         halves' binary cross-entropies, as they have the same size).
         """
         n = len(generator.actions)
-        expert = self._to_disc_space(self.sample_expert(n))
-        generator = self._to_disc_space(generator)
-        logits = self.disc_space_logits(*(th.cat([e, g.reshape(e.shape)]) for e, g in zip(expert, generator)))
+        expert = self.sample_expert(n)
+        logits = self.logits(*(th.cat([e, g.reshape(e.shape)]) for e, g in zip(expert, generator)))
         loss = F.binary_cross_entropy_with_logits(logits, self._labels(n))
         penalty = None
         if self.gradient_penalty > 0:
@@ -188,36 +173,11 @@ class AdversarialReward:
         return self._label_cache
 
     def _gradient_penalty(self, expert: ExpertBatch, generator: ExpertBatch) -> th.Tensor:
-        """(‖∇f‖ − 1)² at random interpolates of the expert and generator (s, a, s') (WGAN-GP / DAC).
-
-        Both batches are in the discriminator's input space (after ``obs_transform``).
-        """
+        """(‖∇f‖ − 1)² at random interpolates of the expert and generator (s, a, s') (WGAN-GP / DAC)."""
         mix = th.rand(len(expert.actions), 1, device=self.device)
         parts = [(mix * e + (1 - mix) * g).requires_grad_(True)
                  for e, g in zip(expert[:3], generator[:3])]
-        logits = self.disc_space_logits(*parts, generator.dones)
+        logits = self.logits(*parts, generator.dones)
         grads = th.autograd.grad(logits.sum(), parts, create_graph=True, allow_unused=True)
         norm = th.cat([g for g in grads if g is not None], dim=1).norm(dim=1)
         return ((norm - 1.0) ** 2).mean()
-
-
-class RewardRelabellingMixin:
-    """Replay-buffer mixin: ``sample()`` returns rewards recomputed by ``relabel`` at sample time.
-
-    ``relabel`` (set by the algorithm, never pickled with the buffer) maps a sampled batch to the same
-    batch with new rewards; ``sample_raw`` samples without relabelling (for the discriminator).
-    """
-
-    relabel: Callable[[Any], Any] | None = None
-
-    def sample(self, *args: Any, **kwargs: Any):
-        batch = super().sample(*args, **kwargs)  # type: ignore[misc]
-        return batch if self.relabel is None else self.relabel(batch)
-
-    def sample_raw(self, *args: Any, **kwargs: Any):
-        return super().sample(*args, **kwargs)  # type: ignore[misc]
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state.pop("relabel", None)
-        return state

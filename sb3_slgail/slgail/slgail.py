@@ -2,16 +2,10 @@
 
 from __future__ import annotations
 
-from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
 from sb3_slgail.recurrent_sac import RecurrentSAC
-from sb3_slgail.slgail.adversarial import RewardRelabellingMixin
-from sb3_slgail.slgail.imitation_mixin import AdversarialImitationMixin
+from sb3_slgail.slgail.off_policy_gail import AdversarialImitationMixin
 
-__all__ = ["SLGAIL", "RelabellingSequenceReplayBuffer"]
-
-
-class RelabellingSequenceReplayBuffer(RewardRelabellingMixin, SequenceReplayBuffer):
-    """The sequence replay buffer whose sampled windows carry rewards from the current discriminator."""
+__all__ = ["SLGAIL"]
 
 
 class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
@@ -26,6 +20,8 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param env: the environment (id, gym env or VecEnv)
     :param demonstrations: expert demonstrations: a folder saved by
         :func:`sb3_slgail.demonstrations.save_demonstrations` or a sequence of imitation ``Trajectory``
+    :param reward_net: the discriminator, an imitation ``RewardNet`` instance for the env's spaces
+        (``None``: built from ``reward_net_class`` and ``reward_net_kwargs``)
     :param reward_net_class: discriminator network, any imitation ``RewardNet`` subclass
     :param reward_net_kwargs: its keyword arguments (default: one hidden layer of 256)
     :param disc_learning_rate: discriminator learning rate (Table A2: 1e-3)
@@ -35,11 +31,5 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param disc_train_freq: train the discriminator every this many generator gradient steps
     :param gradient_penalty: weight of the discriminator's gradient penalty (0: none)
     :param reward_form: ``"logit"`` (default), ``"gail"`` or ``"log_d"``
-    :param disc_obs_scale: the discriminator's observations: ``"training"`` (as the generator sees them,
-        default) or ``"expert"`` (standardised by the demonstrations' per-dimension mean and spread, so
-        the gradient penalty's unit is the expert's spread; see :mod:`sb3_slgail.slgail.disc_input`)
-    :param replay_buffer_class: must mix in ``RewardRelabellingMixin`` (default ``RelabellingSequenceReplayBuffer``)
     :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
     """
-
-    default_replay_buffer_class = RelabellingSequenceReplayBuffer

@@ -110,7 +110,7 @@ def _train_stage(root: Path, algo: str, seed: int, budget: Budget) -> Stage:
 def _demonstration_stage(root: Path, seed: int, budget: Budget) -> Stage:
     out = root / "demos" / f"seed{seed}"
     expert = run_folder(root, "recurrent_sac", seed)
-    command = [sys.executable, "-m", "sb3_slgail.demonstrations", "--agent", f"recurrent_sac:{expert.resolve()}",
+    command = [sys.executable, "-m", "slgail_paper.demonstrations", "--agent", f"recurrent_sac:{expert.resolve()}",
                "--env", ENV_ID, "--episodes", str(budget.demo_episodes), "--seed", str(10_000 + seed),
                "--output", str(out.resolve())]
     return Stage(f"demonstrations/seed{seed}", command, out / "sb3_slgail_meta.json", out,

@@ -1,4 +1,4 @@
-"""What turns an SB3 off-policy algorithm into off-policy GAIL: one implementation for SLGAIL and SACGAIL."""
+"""What turns an off-policy SAC into off-policy GAIL: one implementation for SLGAIL and SACGAIL."""
 
 from __future__ import annotations
 
@@ -10,10 +10,8 @@ import numpy as np
 import torch as th
 from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
 
-from sb3_slgail.common.divergence import DivergenceGuardMixin
-from sb3_slgail.files import CheckedFilesMixin
-from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch, RewardRelabellingMixin
-from sb3_slgail.slgail.disc_input import DISC_OBS_SCALES, ExpertObsStandardizer, expert_obs_statistics
+from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
+from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch
 
 __all__ = ["AdversarialImitationMixin", "DEFAULT_REWARD_NET_KWARGS"]
 
@@ -21,31 +19,32 @@ DEFAULT_REWARD_NET_KWARGS: dict[str, Any] = {"hid_sizes": (256,)}
 """The paper's discriminator: one fully connected hidden layer, then the output (§3.3)."""
 
 
-class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
-    """Mixin placed before an SB3 off-policy algorithm class (``class SACGAIL(AdversarialImitationMixin, SAC)``).
+class AdversarialImitationMixin:
+    """Placed before a :class:`~sb3_slgail.common.sac_base.SACBase` class (``class SACGAIL(AdversarialImitationMixin, SACBase)``).
 
-    It adds the discriminator (:class:`~sb3_slgail.slgail.adversarial.AdversarialReward`), trains it
-    every ``disc_train_freq`` generator gradient steps on ``n_disc_updates`` batches of
-    ``disc_batch_size`` expert vs replay transitions, and relabels every sampled batch's rewards with
-    it (the buffer must mix in :class:`RewardRelabellingMixin`). When SAC's flat batch has
-    ``disc_batch_size`` rows, the discriminator trains on that batch as its generator sample and the same
-    forward pass relabels it (one pass instead of two, one sampling instead of two); a sequence
-    buffer's windows are not reused (the discriminator draws single transitions uniformly instead,
-    which windows would not be near episode starts). The discriminator and its optimiser
-    are saved with the model; a demonstration *path* is saved too and re-read on ``load``, a sequence
-    of trajectories is not (pass ``demonstrations=`` to ``load`` to resume training). A replay buffer
-    loaded with ``load_replay_buffer`` is relabelled like the one it replaces. The discriminator's loss
-    and rewards are checked for NaN/inf like the generator's values (``TrainingDivergedError``).
+    It adds the discriminator (:class:`~sb3_slgail.slgail.adversarial.AdversarialReward`) and one step
+    to each generator gradient step of ``train``: :meth:`_sample_replay` samples the replay batch,
+    trains the discriminator when it is due (every ``disc_train_freq`` generator gradient steps,
+    ``n_disc_updates`` updates of ``disc_batch_size`` expert vs replay transitions each), then
+    replaces the batch's rewards by the current discriminator's (Discriminator-Actor-Critic, Kostrikov
+    et al. 2019: no reward in the buffer is ever stale, the env's reward is never learnt from). When
+    the batch is flat transitions of ``disc_batch_size`` rows (SAC's), the first update uses it as
+    its generator sample and its forward pass gives the batch's rewards (those of the discriminator
+    before that update); a sequence buffer's windows are not reused (the discriminator draws single
+    transitions uniformly instead) and are relabelled after the updates.
+
+    The discriminator and its optimiser are saved with the model; a demonstration *path* is saved
+    too and re-read on ``load``, a sequence of trajectories is not (pass ``demonstrations=`` to
+    ``load`` to resume training). A ``reward_net`` instance is not pickled into the zip either (its
+    weights are): pass ``reward_net=`` to ``load`` when its class needs constructor arguments.
     """
-
-    default_replay_buffer_class: type
-    """The relabelling buffer of the generator algorithm (set by each concrete class)."""
 
     def __init__(
         self,
         policy: str | type,
         env: Any,
         demonstrations: str | os.PathLike | Sequence | None = None,
+        reward_net: RewardNet | None = None,
         reward_net_class: type[RewardNet] = BasicRewardNet,
         reward_net_kwargs: dict[str, Any] | None = None,
         disc_learning_rate: float = 1e-3,
@@ -54,8 +53,6 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         disc_train_freq: int = 1,
         gradient_penalty: float = 0.0,
         reward_form: str = "logit",
-        disc_obs_scale: str = "training",
-        replay_buffer_class: type | None = None,
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
@@ -65,11 +62,14 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
             raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
         if disc_train_freq < 1:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
-        if disc_obs_scale not in DISC_OBS_SCALES:
-            raise ValueError(f"unknown disc_obs_scale {disc_obs_scale!r}; choose one of {list(DISC_OBS_SCALES)}")
+        if reward_net is not None and not isinstance(reward_net, RewardNet):
+            raise ValueError(f"reward_net must be an imitation RewardNet instance, got {type(reward_net).__name__}")
+        if reward_net is not None:
+            reward_net_class = type(reward_net)
         if not (isinstance(reward_net_class, type) and issubclass(reward_net_class, RewardNet)):
             raise ValueError(f"reward_net_class must be a subclass of imitation's RewardNet, got {reward_net_class!r}")
         self.demonstrations = str(demonstrations) if isinstance(demonstrations, os.PathLike) else demonstrations
+        self.reward_net = reward_net
         self.reward_net_class = reward_net_class
         self.reward_net_kwargs = dict(DEFAULT_REWARD_NET_KWARGS if reward_net_kwargs is None else reward_net_kwargs)
         self.disc_learning_rate = float(disc_learning_rate)
@@ -78,48 +78,27 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         self.disc_train_freq = int(disc_train_freq)
         self.gradient_penalty = float(gradient_penalty)
         self.reward_form = reward_form
-        self.disc_obs_scale = disc_obs_scale
-        self.disc_obs_stats: tuple[np.ndarray, np.ndarray] | None = None
         self._gen_steps_since_disc = 0
-        self._generator_training = False
         self._disc_stats: dict[str, list[float]] = defaultdict(list)
-        buffer_class = self._check_buffer_class(replay_buffer_class, self.default_replay_buffer_class)
-        super().__init__(policy, env, replay_buffer_class=buffer_class, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
+        super().__init__(policy, env, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
         if _init_setup_model and self.demonstrations is not None:
             self._load_expert()
-
-    @staticmethod
-    def _check_buffer_class(replay_buffer_class: type | None, default: type) -> type:
-        cls = default if replay_buffer_class is None else replay_buffer_class
-        if not issubclass(cls, RewardRelabellingMixin):
-            raise ValueError(f"replay_buffer_class must mix in RewardRelabellingMixin (rewards are relabelled at "
-                             f"sample time), got {cls.__name__}; use {default.__name__}")
-        return cls
 
     # ---------------------------------------------------------------- set-up
     def _setup_model(self) -> None:
         super()._setup_model()  # type: ignore[misc]
-        net = self.reward_net_class(self.observation_space, self.action_space, **self.reward_net_kwargs)
+        net = self.reward_net
+        if net is None:
+            net = self.reward_net_class(self.observation_space, self.action_space, **self.reward_net_kwargs)
+        elif net.observation_space != self.observation_space or net.action_space != self.action_space:
+            raise ValueError(f"reward_net was built for observation space {net.observation_space} and action space "
+                             f"{net.action_space}; the env has {self.observation_space} and {self.action_space}")
         self.adversarial = AdversarialReward(
             net, expert=None, learning_rate=self.disc_learning_rate, batch_size=self.disc_batch_size,
             reward_form=self.reward_form, gradient_penalty=self.gradient_penalty,
             normalize_obs=self._normalize_expert_obs, device=self.device, seed=self.seed,
         )
-        self.replay_buffer.relabel = self._relabel
-        self.adversarial.check_loss = self._check_tensor
-        self._set_disc_obs_transform()
-
-    def _set_disc_obs_transform(self) -> None:
-        """The discriminator's observation scale (``disc_obs_scale``, :mod:`sb3_slgail.slgail.disc_input`).
-
-        The expert statistics are fixed once (first demonstrations loaded, or restored by ``load``).
-        """
-        if self.disc_obs_scale == "expert" and self.disc_obs_stats is not None:
-            mean, std = self.disc_obs_stats
-            self.adversarial.obs_transform = ExpertObsStandardizer(
-                mean, std, lambda: getattr(self, "_vec_normalize_env", None), device=self.device)
-        else:
-            self.adversarial.obs_transform = None
+        self.adversarial.check_loss = self._check_finite
 
     def _load_expert(self) -> None:
         """Read and validate the demonstrations against the env's spaces (clear errors, before training)."""
@@ -134,9 +113,6 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         low, high = self.action_space.low, self.action_space.high
         flat["acts"] = self.policy.scale_action(np.clip(flat["acts"], low, high)).astype(np.float32)
         self.adversarial.expert = flat
-        if self.disc_obs_scale == "expert" and self.disc_obs_stats is None:
-            self.disc_obs_stats = expert_obs_statistics(flat["obs"])
-            self._set_disc_obs_transform()
 
     def _spaces_holder(self) -> Any:
         class _Spaces:
@@ -154,31 +130,36 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
             self._load_expert()
         return super()._setup_learn(*args, **kwargs)  # type: ignore[misc]
 
-    # ---------------------------------------------------------------- relabelling and training
-    def _relabel(self, batch: Any) -> Any:
-        """The sampled batch with rewards from the current discriminator (the env reward is discarded).
+    # ---------------------------------------------------------------- the adversarial step of train()
+    def _sample_replay(self, batch_size: int) -> Any:
+        """The batch of one generator gradient step, with rewards from the current discriminator.
 
-        During ``train`` each sampled batch is one generator gradient step of the discriminator's
-        schedule; when an update falls due, it runs first, and if the batch is flat transitions of
-        ``disc_batch_size`` (SAC's batch), the first update trains on that very batch as the generator
-        sample and its forward pass gives the batch's rewards — those of the discriminator current at
-        sampling time (see :meth:`AdversarialReward.update_with_rewards`). Sampling outside ``train``
-        only relabels.
+        1. sample the replay batch (the generator's own sampling);
+        2. when the discriminator is due (:meth:`_disc_update_due`), train it: ``n_disc_updates``
+           updates on ``disc_batch_size`` expert vs replay transitions; the first one uses this very
+           batch as its generator sample when it is flat and of that size (:meth:`_as_generator_batch`),
+           and then also gives the batch's rewards from its forward pass, before the update;
+        3. relabel: the batch's rewards are the discriminator's surrogate reward (the env's are dropped).
         """
-        rewards = None
-        if self._generator_training and self._disc_update_due():
-            shared = self._as_generator_batch(batch)
-            for i in range(self.n_disc_updates):
-                if i == 0 and shared is not None:
-                    stats, rewards = self.adversarial.update_with_rewards(shared)
-                else:
-                    stats = self.adversarial.update(self._generator_batch(self.disc_batch_size))
-                for key, value in stats.items():
-                    self._disc_stats[key].append(value)
+        batch = super()._sample_replay(batch_size)  # type: ignore[misc]
+        rewards = self._train_discriminator(batch) if self._disc_update_due() else None
         if rewards is None:
             rewards = self.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
-        self._check_tensor("discriminator reward", rewards)
+        self._check_finite("discriminator reward", rewards)
         return batch._replace(rewards=rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype))
+
+    def _train_discriminator(self, batch: Any) -> th.Tensor | None:
+        """``n_disc_updates`` discriminator updates; the rewards of ``batch`` if the first update used it."""
+        rewards = None
+        shared = self._as_generator_batch(batch)
+        for i in range(self.n_disc_updates):
+            if i == 0 and shared is not None:
+                stats, rewards = self.adversarial.update_with_rewards(shared)
+            else:
+                stats = self.adversarial.update(self._generator_batch(self.disc_batch_size))
+            for key, value in stats.items():
+                self._disc_stats[key].append(value)
+        return rewards
 
     def _disc_update_due(self) -> bool:
         """Count one generator gradient step; ``True`` every ``disc_train_freq``-th."""
@@ -203,28 +184,19 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
         the discriminator scores transitions one at a time, and windows would cost their bookkeeping
         (episode cuts, stored states, burn-in) for nothing and over-weight no step.
         """
-        sample = getattr(self.replay_buffer, "sample_transitions", None) or self.replay_buffer.sample_raw
+        sample = getattr(self.replay_buffer, "sample_transitions", None) or self.replay_buffer.sample
         batch = sample(n, env=self._vec_normalize_env)
         return ExpertBatch(batch.observations, batch.actions, batch.next_observations, batch.dones.reshape(-1))
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         self._disc_stats = defaultdict(list)
-        self._generator_training = True
-        try:
-            super().train(gradient_steps, batch_size)  # type: ignore[misc]
-        finally:
-            self._generator_training = False
+        super().train(gradient_steps, batch_size)  # type: ignore[misc]
         for key, values in self._disc_stats.items():
             self.logger.record(key, float(np.mean(values)))
 
     # ---------------------------------------------------------------- persistence
-    def load_replay_buffer(self, *args: Any, **kwargs: Any) -> None:
-        """Load a replay buffer (checked, see :mod:`sb3_slgail.files`) and relabel its samples too."""
-        super().load_replay_buffer(*args, **kwargs)  # type: ignore[misc]
-        self.replay_buffer.relabel = self._relabel
-
     def _excluded_save_params(self) -> list[str]:
-        excluded = super()._excluded_save_params() + ["adversarial", "_disc_stats", "_generator_training"]  # type: ignore[misc]
+        excluded = super()._excluded_save_params() + ["adversarial", "_disc_stats", "reward_net"]  # type: ignore[misc]
         if not isinstance(self.demonstrations, str):
             excluded.append("demonstrations")  # trajectories in memory are not copied into the zip
         return excluded
@@ -252,11 +224,7 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
             raise ValueError(f"{type(self.adversarial.reward_net).__name__} reads the next observation: pass next_obs")
         if vec_normalize is not None and not hasattr(vec_normalize, "normalize_obs"):
             raise ValueError(f"vec_normalize must be VecNormalize statistics, got {type(vec_normalize).__name__}")
-        transform = self.adversarial.obs_transform
-        if isinstance(transform, ExpertObsStandardizer):
-            normalize = transform.from_raw  # the discriminator's space straight from raw observations
-        else:
-            normalize = self._normalize_expert_obs if vec_normalize is None else vec_normalize.normalize_obs
+        normalize = self._normalize_expert_obs if vec_normalize is None else vec_normalize.normalize_obs
         obs = normalize(np.asarray(obs, dtype=np.float32))
         next_obs = obs if next_obs is None else normalize(np.asarray(next_obs, dtype=np.float32))
         if next_obs.shape != obs.shape:
@@ -266,6 +234,5 @@ class AdversarialImitationMixin(CheckedFilesMixin, DivergenceGuardMixin):
             raise ValueError(f"dones must have one entry per observation ({len(obs)}), got {len(dones)}")
         acts = self.policy.scale_action(np.clip(np.asarray(actions, dtype=np.float32), self.action_space.low, self.action_space.high))
         as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
-        forward = self.adversarial.disc_space_logits if isinstance(transform, ExpertObsStandardizer) else self.adversarial.logits
         with th.no_grad():
-            return forward(as_t(obs), as_t(acts), as_t(next_obs), as_t(dones)).cpu().numpy()
+            return self.adversarial.logits(as_t(obs), as_t(acts), as_t(next_obs), as_t(dones)).cpu().numpy()

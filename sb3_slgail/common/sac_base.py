@@ -1,0 +1,253 @@
+"""SB3's SAC with its update written as explicit steps, the base of RecurrentSAC, SACGAIL and SLGAIL."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Dict, List, Optional, Tuple, Type, Union
+
+import numpy as np
+import torch as th
+import torch.nn.functional as F
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
+from stable_baselines3.common.utils import get_schedule_fn, polyak_update, update_learning_rate
+from stable_baselines3.sac import SAC
+from stable_baselines3.sac.policies import SACPolicy
+
+from sb3_slgail.common.divergence import DivergenceCallback, check_tensor
+
+__all__ = ["SACBase"]
+
+
+class SACBase(SAC):
+    """
+    Soft Actor-Critic (Haarnoja et al. 2018, arXiv:1812.05905) as SB3 computes it, with the update as
+    explicit steps that subclasses replace one at a time, and its own learning rate for each optimizer.
+
+    Each gradient step of :meth:`train` is: :meth:`_sample_replay` (the batch; GAIL relabels its rewards
+    here) → :meth:`_gradient_step` (temperature, critic, actor) → Polyak update of the target critics
+    every ``target_update_interval`` steps. For a flat batch of transitions (SB3's ``ReplayBuffer``)::
+
+        α loss      −log α · mean(log π(a|s) + H̄)
+        critic      ½ Σ_k mean (Q_k(s, a) − y)²,  y = r + γ (1 − d)(min_k Q'_k(s', a') − α log π(a'|s')),  a' ~ π(·|s')
+        actor       mean(α log π(ã|s) − min_k Q_k(s, ã)),  ã ~ π(·|s)
+
+    Divergence: unless ``check_divergence`` is ``False`` (an attribute), every ``learn`` adds a
+    :class:`~sb3_slgail.common.divergence.DivergenceCallback` (a NaN/inf action, observation or reward
+    stops training before it is stored) and every loss is checked before its optimizer step
+    (:class:`~sb3_slgail.common.divergence.TrainingDivergedError` names the step and the quantity).
+
+    :param policy: The policy model to use (``"MlpPolicy"``, ``"CnnPolicy"``, ``"MultiInputPolicy"``, ...)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: Learning rate of the actor's optimizer (a float or a schedule of the progress
+        remaining, from 1 to 0)
+    :param qf_learning_rate: Learning rate (or schedule) of the critic's optimizer; ``None``: ``learning_rate``
+    :param ent_coef_learning_rate: Learning rate (or schedule) of the entropy coefficient's optimizer;
+        ``None``: ``learning_rate``
+    :param buffer_size: Size of the replay buffer
+    :param learning_starts: How many steps of the model to collect transitions for before learning starts
+    :param batch_size: Minibatch size for each gradient update
+    :param tau: The soft update coefficient ("Polyak update", between 0 and 1)
+    :param gamma: The discount factor
+    :param train_freq: Update the model every ``train_freq`` steps, or a tuple like ``(2, "episode")``
+    :param gradient_steps: How many gradient steps to do after each rollout (-1: as many as env steps)
+    :param action_noise: Action noise added to the squashed actions (None by default)
+    :param replay_buffer_class: Replay buffer class (``None``: SB3's choice for the observation space)
+    :param replay_buffer_kwargs: Keyword arguments of the replay buffer
+    :param optimize_memory_usage: SB3's memory-efficient replay buffer (see SB3's ``ReplayBuffer``)
+    :param ent_coef: Entropy coefficient α; ``'auto'`` (or ``'auto_0.1'`` for 0.1 as initial value) learns it
+    :param target_update_interval: Update the target networks every ``target_update_interval`` gradient steps
+    :param target_entropy: Target entropy H̄ when learning α (``'auto'``: −dim(action))
+    :param use_sde: Whether to use generalized State Dependent Exploration (gSDE)
+    :param sde_sample_freq: Sample a new noise matrix every n steps when using gSDE (-1: only at rollout start)
+    :param use_sde_at_warmup: Whether to use gSDE instead of uniform sampling during the warm up phase
+    :param stats_window_size: Window size for the rollout logging (episodes)
+    :param tensorboard_log: The log location for tensorboard (if None, no logging)
+    :param policy_kwargs: Additional arguments of the policy
+    :param verbose: Verbosity level: 0 none, 1 info, 2 debug
+    :param seed: Seed for the pseudo random generators
+    :param device: Device (cpu, cuda, ...) on which the code should be run
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    check_divergence: ClassVar[bool] = True
+
+    def __init__(
+        self,
+        policy: Union[str, Type[SACPolicy]],
+        env: Union[GymEnv, str],
+        learning_rate: Union[float, Schedule] = 3e-4,
+        qf_learning_rate: Optional[Union[float, Schedule]] = None,
+        ent_coef_learning_rate: Optional[Union[float, Schedule]] = None,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 100,
+        batch_size: int = 256,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: Union[int, Tuple[int, str]] = 1,
+        gradient_steps: int = 1,
+        action_noise: Optional[ActionNoise] = None,
+        replay_buffer_class: Optional[Type[ReplayBuffer]] = None,
+        replay_buffer_kwargs: Optional[Dict[str, Any]] = None,
+        optimize_memory_usage: bool = False,
+        ent_coef: Union[str, float] = "auto",
+        target_update_interval: int = 1,
+        target_entropy: Union[str, float] = "auto",
+        use_sde: bool = False,
+        sde_sample_freq: int = -1,
+        use_sde_at_warmup: bool = False,
+        stats_window_size: int = 100,
+        tensorboard_log: Optional[str] = None,
+        policy_kwargs: Optional[Dict[str, Any]] = None,
+        verbose: int = 0,
+        seed: Optional[int] = None,
+        device: Union[th.device, str] = "auto",
+        _init_setup_model: bool = True,
+    ):
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            action_noise=action_noise,
+            replay_buffer_class=replay_buffer_class,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            optimize_memory_usage=optimize_memory_usage,
+            ent_coef=ent_coef,
+            target_update_interval=target_update_interval,
+            target_entropy=target_entropy,
+            use_sde=use_sde,
+            sde_sample_freq=sde_sample_freq,
+            use_sde_at_warmup=use_sde_at_warmup,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            policy_kwargs=policy_kwargs,
+            verbose=verbose,
+            seed=seed,
+            device=device,
+            _init_setup_model=False,
+        )
+        self.qf_learning_rate = qf_learning_rate
+        self.ent_coef_learning_rate = ent_coef_learning_rate
+        if _init_setup_model:
+            self._setup_model()
+
+    # ----------------------------------------------------------------------------------------- learning rates
+
+    def _setup_lr_schedule(self) -> None:
+        super()._setup_lr_schedule()
+        self.qf_lr_schedule = get_schedule_fn(self.learning_rate if self.qf_learning_rate is None else self.qf_learning_rate)
+        self.ent_coef_lr_schedule = get_schedule_fn(
+            self.learning_rate if self.ent_coef_learning_rate is None else self.ent_coef_learning_rate
+        )
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        update_learning_rate(self.critic.optimizer, self.qf_lr_schedule(1))
+        if self.ent_coef_optimizer is not None:
+            update_learning_rate(self.ent_coef_optimizer, self.ent_coef_lr_schedule(1))
+
+    def _optimizers(self) -> List[th.optim.Optimizer]:
+        return [self.actor.optimizer, self.critic.optimizer] + (
+            [self.ent_coef_optimizer] if self.ent_coef_optimizer is not None else []
+        )
+
+    def _update_learning_rate(self, optimizers: Union[List[th.optim.Optimizer], th.optim.Optimizer]) -> None:
+        """Set each optimizer's learning rate from its own schedule (actor, critic, α) and log it; SB3's
+        version would give all of them ``learning_rate``."""
+        own_schedules = {
+            id(self.actor.optimizer): ("train/learning_rate", self.lr_schedule),
+            id(self.critic.optimizer): ("train/qf_learning_rate", self.qf_lr_schedule),
+        }
+        if self.ent_coef_optimizer is not None:
+            own_schedules[id(self.ent_coef_optimizer)] = ("train/ent_coef_learning_rate", self.ent_coef_lr_schedule)
+        for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
+            key, schedule = own_schedules.get(id(optimizer), ("train/learning_rate", self.lr_schedule))
+            learning_rate = schedule(self._current_progress_remaining)
+            self.logger.record(key, learning_rate)
+            update_learning_rate(optimizer, learning_rate)
+
+    # ----------------------------------------------------------------------------------------- divergence
+
+    def _init_callback(self, callback: MaybeCallback, progress_bar: bool = False) -> BaseCallback:
+        if self.check_divergence:
+            callback = [DivergenceCallback()] + (callback if isinstance(callback, list) else [] if callback is None else [callback])
+        return super()._init_callback(callback, progress_bar)
+
+    def _check_finite(self, quantity: str, values: th.Tensor) -> None:
+        """Raise ``TrainingDivergedError`` if ``values`` is not finite (unless ``check_divergence`` is off)."""
+        if self.check_divergence:
+            check_tensor(quantity, values, self.num_timesteps)
+
+    def _optimizer_step(self, optimizer: th.optim.Optimizer, loss: th.Tensor, quantity: str) -> float:
+        """Check ``loss``, then one step of ``optimizer`` on it; returns the loss as a float."""
+        self._check_finite(quantity, loss)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        return loss.item()
+
+    # ----------------------------------------------------------------------------------------- training
+
+    def _sample_replay(self, batch_size: int) -> Any:
+        """The batch of one gradient step: every replay sample ``train`` uses comes from here."""
+        return self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self._optimizers())
+        records: Dict[str, List[float]] = {"actor_loss": [], "critic_loss": [], "ent_coef": [], "ent_coef_loss": []}
+
+        for gradient_step in range(gradient_steps):
+            batch = self._sample_replay(batch_size)
+            for key, value in self._gradient_step(batch).items():
+                records[key].append(value)
+            if gradient_step % self.target_update_interval == 0:
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+
+        self._n_updates += gradient_steps
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        for key, values in records.items():
+            if values:
+                self.logger.record(f"train/{key}", np.mean(values))
+
+    def _gradient_step(self, batch: ReplayBufferSamples) -> Dict[str, float]:
+        """One SAC update on a flat batch: temperature, critic, actor (SB3's order and losses)."""
+        if self.use_sde:
+            self.actor.reset_noise()  # log_std may have changed since the last gradient step
+        actions_pi, log_prob = self.actor.action_log_prob(batch.observations)
+        log_prob = log_prob.reshape(-1, 1)
+        records: Dict[str, float] = {}
+
+        if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
+            ent_coef = th.exp(self.log_ent_coef.detach())
+            self._check_finite("entropy coefficient", ent_coef)
+            ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
+            records["ent_coef"] = ent_coef.item()
+            records["ent_coef_loss"] = self._optimizer_step(self.ent_coef_optimizer, ent_coef_loss, "entropy coefficient loss")
+        else:
+            ent_coef = self.ent_coef_tensor
+            records["ent_coef"] = ent_coef.item()
+
+        with th.no_grad():
+            next_actions, next_log_prob = self.actor.action_log_prob(batch.next_observations)
+            next_q_values = th.cat(self.critic_target(batch.next_observations, next_actions), dim=1)
+            next_q_values = next_q_values.min(dim=1, keepdim=True).values - ent_coef * next_log_prob.reshape(-1, 1)
+            target_q_values = batch.rewards + (1 - batch.dones) * self.gamma * next_q_values
+
+        current_q_values = self.critic(batch.observations, batch.actions)
+        critic_loss = 0.5 * sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values)
+        records["critic_loss"] = self._optimizer_step(self.critic.optimizer, critic_loss, "critic loss")  # type: ignore[arg-type]
+
+        min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
+        actor_loss = (ent_coef * log_prob - min_q_pi).mean()
+        records["actor_loss"] = self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
+        return records
