@@ -2,7 +2,7 @@
 
 :func:`register` adds ``recurrent_sac``, ``slgail`` and ``sac_gail`` (every name of
 :data:`sb3_slgail.registry.ALGORITHMS` the zoo lacks) to rl_zoo3's ``ALGOS``, their Optuna samplers
-to ``HYPERPARAMS_SAMPLER``, and registers the Phantom Omni envs. :func:`train` and :func:`enjoy` then
+to ``HYPERPARAMS_SAMPLER`` (envs register through gymnasium's entry point). :func:`train` and :func:`enjoy` then
 hand over to ``rl_zoo3.train.train()`` / ``rl_zoo3.enjoy.enjoy()`` — same flags, same ``logs/`` layout —
 with these extensions (rl_zoo3 2.2.1 lacks them):
 
@@ -195,10 +195,8 @@ SAMPLERS: Dict[str, Callable[..., Dict[str, Any]]] = {
 
 
 def register() -> None:
-    """Register our algorithms, their samplers and the Phantom Omni envs with rl_zoo3 (idempotent)."""
-    from phantom_omni.registration import register_envs
-
-    register_envs()
+    """Register our algorithms and their samplers with rl_zoo3 (idempotent). Envs register themselves
+    through gymnasium's ``gymnasium.envs`` entry point (the Phantom Omni envs do)."""
     for name in ALGORITHMS:
         if name not in ALGOS:
             ALGOS[name] = algorithm_class(name)

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from phantom_omni.controllers import ComputedTorqueController
+
 from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
 from sb3_slgail.registry import algorithm_class
 
@@ -41,8 +43,6 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
         missing, corrupt or mismatched model zip or ``vecnormalize.pkl`` and its problem
     """
     if spec == "computed_torque":
-        from phantom_omni.controllers import ComputedTorqueController
-
         return LoadedAgent(ComputedTorqueController(), label or "computed-torque", source=spec)
     if ":" not in spec:
         raise ValueError(f"agent spec {spec!r} must be 'computed_torque' or 'ALGO:PATH' (e.g. 'sac:model.zip')")

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-
 from phantom_omni.controllers import ComputedTorqueController
+
 from sb3_slgail.demonstrations import collect_demonstrations, save_demonstrations
 from slgail_paper.agents import load_agent
 

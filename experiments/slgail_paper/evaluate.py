@@ -18,6 +18,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from slgail_paper.agents import load_agent
+from slgail_paper.evaluation import PROTOCOL, evaluate_tracking, geometric_floor
+from slgail_paper.tables import all_tables
+
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
@@ -51,9 +55,6 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)
-    from slgail_paper.agents import load_agent
-    from slgail_paper.evaluation import PROTOCOL, evaluate_tracking, geometric_floor
-    from slgail_paper.tables import all_tables
 
     specs = [parse_agent(a) for a in args.agent] + ([(None, args.controller)] if args.controller else [])
     if not specs:

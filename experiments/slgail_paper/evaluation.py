@@ -20,12 +20,12 @@ from typing import Any, Callable, Mapping, Protocol, Sequence
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
-
 import phantom_omni  # noqa: F401  (registers the envs)
 from phantom_omni import DENV_ID, DFENV_ID, dynamics
 from phantom_omni.dynamics import PhantomOmniParams
 from phantom_omni.metrics import TrackingMetrics, geometric_floor, tracking_metrics
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
+
 from sb3_slgail.common.vec_normalize import frozen_vec_normalize
 from sb3_slgail.rerun_logging import TrackingEpisode
 

@@ -20,12 +20,17 @@ import sys
 import zipfile
 from pathlib import Path
 
+from sb3_slgail import rerun_logging
+from sb3_slgail.registry import ALGORITHMS
+from slgail_paper.agents import load_agent
+from slgail_paper.evaluate import parse_agent
+from slgail_paper.evaluation import ENVIRONMENTS, rollout
+
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
 def infer_spec(spec: str) -> str:
     """``spec`` with its ``ALGO:`` prefix filled in when it is a bare path; unchanged otherwise."""
-    from sb3_slgail.registry import ALGORITHMS
 
     if spec == "computed_torque" or ":" in spec:
         return spec
@@ -50,8 +55,6 @@ def infer_spec(spec: str) -> str:
 
 def main(argv: list[str] | None = None) -> Path | None:
     """Run the CLI; returns the ``.rrd`` written (``None`` when streaming to a viewer)."""
-    from slgail_paper.evaluate import parse_agent
-    from slgail_paper.evaluation import ENVIRONMENTS
 
     parser = argparse.ArgumentParser(prog="python -m slgail_paper.replay", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -69,9 +72,6 @@ def main(argv: list[str] | None = None) -> Path | None:
     import torch
 
     torch.set_num_threads(1)
-    from sb3_slgail import rerun_logging
-    from slgail_paper.agents import load_agent
-    from slgail_paper.evaluation import rollout
 
     specs = [parse_agent(a) for a in args.agents] + ([(None, "computed_torque")] if args.controller else [])
     if not specs:

@@ -102,10 +102,6 @@ class AdversarialImitationMixin:
 
     def _load_expert(self) -> None:
         """Read and validate the demonstrations against the env's spaces (clear errors, before training)."""
-        # Imported here so that `python -m sb3_slgail.demonstrations` does not find its module already
-        # imported by the package (runpy's double-import warning).
-        from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
-
         if self.demonstrations is None:
             raise DemonstrationError(f"{type(self).__name__} needs demonstrations=... (a folder or a sequence of Trajectory)")
         trajectories = load_demonstrations(self.demonstrations, self._spaces_holder())

@@ -14,10 +14,4 @@ folder. Finished stages are skipped when the command is run again.
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS, Budget
 
 __all__ = ["ALGORITHMS", "BUDGETS", "LABELS", "Budget", "main"]
-
-
-def main(argv=None):
-    """The command line (see the module docstring)."""
-    from slgail_paper.reproduce.cli import main as _main
-
-    return _main(argv)
+from slgail_paper.reproduce.cli import main  # noqa: E402  (the CLI reads this package's docstring)

@@ -27,6 +27,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from slgail_paper.agents import zoo_env_kwargs
 from slgail_paper.reproduce.budgets import PAPER_EPISODE_STEPS
 
 __all__ = ["Curve", "read_curve", "run_reward", "aggregate_seeds", "convergence_step", "post_convergence_std",
@@ -89,7 +90,6 @@ class Curve:
 def run_reward(run_folder: Path) -> str:
     """The env reward a zoo run folder was trained and evaluated with: ``env_kwargs["reward"]`` of its
     ``<env>/config.yml`` (the env's default ``"exp"`` when the config sets none), ``"unknown"`` without a config."""
-    from slgail_paper.agents import zoo_env_kwargs
 
     configs = sorted(Path(run_folder).glob("*/config.yml"))
     if not configs:

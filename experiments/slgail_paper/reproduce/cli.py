@@ -14,6 +14,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from slgail_paper.reproduce import __doc__ as DOC  # noqa: E402
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
+from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
+from slgail_paper.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "trained-agents"
@@ -42,8 +44,6 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)
-    from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
-    from slgail_paper.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
 
     command = "python -m slgail_paper.reproduce " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
     started = time.time()

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
+from sb3_slgail.checkpoints import latest_checkpoint
 from slgail_paper.reproduce.budgets import ALGORITHMS, GAIL_ALGORITHMS, Budget
 
 __all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "stage_wall_times", "StageError"]
@@ -62,7 +63,6 @@ class Stage:
 
     def resume_command(self) -> list[str] | None:
         """Move an interrupted run folder aside; the command that resumes its newest checkpoint (or ``None``)."""
-        from sb3_slgail.checkpoints import latest_checkpoint
 
         if self.work_folder is None or not self.work_folder.exists():
             return None

@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import platform
 import subprocess
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,9 +16,15 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from sb3_slgail import rerun_logging
+from slgail_paper import plots
+from slgail_paper.agents import load_agent
+from slgail_paper.evaluation import ENVIRONMENTS, geometric_floor, rollout, summarise_rollout
+from slgail_paper.paper import PAPER_RESULTS
 from slgail_paper.reproduce.analysis import Curve, aggregate_seeds, read_curve, training_summary, verdicts
 from slgail_paper.reproduce.budgets import ALGORITHMS, LABELS, Budget
 from slgail_paper.reproduce.pipeline import ENV_ID, run_folder
+from slgail_paper.tables import all_tables
 
 __all__ = ["AgentRun", "pipeline_agents", "shipped_agents", "evaluate_agents", "write_report", "FILES"]
 
@@ -72,8 +77,6 @@ class Evaluation:
 
 def evaluate_agents(agents: Sequence[AgentRun], eval_seeds: Sequence[int], echo: Callable[[str], None] = print) -> Evaluation:
     """Evaluate every agent and the computed-torque yardstick in DFENV and DENV (paper protocol)."""
-    from slgail_paper.agents import load_agent
-    from slgail_paper.evaluation import ENVIRONMENTS, rollout, summarise_rollout
 
     ev = Evaluation()
     jobs = [(a.label, a.spec, str(a.folder)) for a in agents] + [(LABELS["computed_torque"], "computed_torque", "computed_torque")]
@@ -95,7 +98,6 @@ def evaluate_agents(agents: Sequence[AgentRun], eval_seeds: Sequence[int], echo:
 
 def write_recording(path: Path, evaluation: Evaluation) -> Path:
     """The evaluation episodes (first training seed, first evaluation seed) side by side in one Rerun file."""
-    from sb3_slgail import rerun_logging
 
     prefixes = {(label, env): rerun_logging.entity_path(label, env)
                 for label, by_env in evaluation.rollouts.items() for env in by_env}
@@ -139,7 +141,6 @@ def _fmt_mm(values: Sequence[float]) -> str:
 
 def _comparison_table(cells: Mapping[str, Mapping[str, Any]]) -> list[str]:
     """Our SL-GAIL (and every learned agent) against the paper's SL-GAIL column, cell by cell."""
-    from slgail_paper.paper import PAPER_RESULTS
 
     lines = ["| quantity | paper SL-GAIL | " + " | ".join(f"ours: {label}" for label in cells) + " |",
              "|---|---|" + "---|" * len(cells)]
@@ -161,10 +162,6 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
                  stage_walls: Mapping[str, float] | None = None, command: str = "", rerun: bool = True,
                  echo: Callable[[str], None] = print) -> dict[str, Any]:
     """Write results.json, report.md, the figures and the Rerun recording to ``out``; return the results."""
-    from slgail_paper import plots
-    from slgail_paper.evaluation import geometric_floor
-    from slgail_paper.paper import PAPER_RESULTS
-    from slgail_paper.tables import all_tables
 
     out.mkdir(parents=True, exist_ok=True)
     curves: dict[str, list[Curve]] = {}
