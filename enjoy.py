@@ -1,6 +1,6 @@
 """rl-baselines3-zoo's enjoy.py with sb3-slgail's algorithms: ``python enjoy.py --algo slgail --env PhantomOmniTracking-v0 -f logs``."""
 
-from sb3_slgail.zoo import enjoy
+from slgail_paper.zoo import enjoy
 
 if __name__ == "__main__":
     enjoy()

@@ -36,7 +36,7 @@ __all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "stage_wall_ti
 
 ENV_ID = "PhantomOmniTracking-v0"
 
-_TRAIN = "import sys; from sb3_slgail.zoo import train; train(sys.argv[1:])"
+_TRAIN = "import sys; from slgail_paper.zoo import train; train(sys.argv[1:])"
 
 
 class StageError(RuntimeError):
