@@ -1,4 +1,4 @@
-"""The gym env follows SPEC §2–3 exactly, and rejects bad input clearly."""
+"""The gym env follows the paper's plant and MDP (SPEC §2–3) exactly, and rejects bad input clearly."""
 
 import gymnasium as gym
 import numpy as np
@@ -8,7 +8,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from phantom_omni import DENV_ID, DFENV_ID, PhantomOmniTrackingEnv
 from phantom_omni import dynamics as dyn
-from phantom_omni.env import OBSERVATION_LABELS, PHYSICAL_OBSERVATION_SCALE
+from phantom_omni.env import OBSERVATION_LABELS, RESET_OPTIONS
 from phantom_omni.references import make_reference
 from phantom_omni.rewards import REWARD_FUNCTIONS
 
@@ -46,6 +46,7 @@ def test_spaces_and_initial_observation():
 
 def test_truncates_exactly_at_3000_steps_and_never_terminates():
     env = gym.make(DFENV_ID)
+    assert isinstance(env, gym.wrappers.TimeLimit) and env.spec.max_episode_steps == 3000
     env.reset(seed=0)
     for k in range(1, 3001):
         _, _, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
@@ -54,9 +55,29 @@ def test_truncates_exactly_at_3000_steps_and_never_terminates():
     assert info["time"] == pytest.approx(30.0)
 
 
-def _episode(env, seed, n=3000, action_seed=0):
+@pytest.mark.parametrize("env_id", [DFENV_ID, DENV_ID])
+def test_time_limit_follows_gym_make(env_id):
+    env = gym.make(env_id, max_episode_steps=70)
+    assert env.spec.max_episode_steps == 70
+    env.reset(seed=0)
+    assert [env.step(np.zeros(3))[3] for _ in range(70)] == [False] * 69 + [True]
+
+
+@pytest.mark.parametrize("bad", [0, -5, 2.5, 500.0, "500", True])
+def test_bad_time_limits_are_rejected_wherever_they_come_in(bad):
+    from stable_baselines3.common.env_util import make_vec_env
+
+    with pytest.raises(ValueError, match="max_episode_steps must be a positive integer"):
+        gym.make(DFENV_ID, max_episode_steps=bad)
+    with pytest.raises(ValueError, match="max_episode_steps must be a positive integer"):
+        make_vec_env(DENV_ID, env_kwargs={"max_episode_steps": bad})  # rl-zoo's env_kwargs path
+    with pytest.raises(TypeError, match="max_episode_steps"):
+        PhantomOmniTrackingEnv(max_episode_steps=500)  # not a constructor argument: the time limit is a wrapper
+
+
+def _episode(env, seed, n=3000, action_seed=0, options=None):
     rng = np.random.default_rng(action_seed)
-    obs, _ = env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed, options=options)
     out = [obs]
     dist = []
     for _ in range(n):
@@ -138,18 +159,13 @@ def test_bad_actions_raise(action, message):
         ({"disturbance_probability": -0.1}, "disturbance_probability"),
         ({"torque_limit": 0.0}, "torque_limit"),
         ({"torque_limit": -5.0}, "torque_limit"),
-        ({"max_episode_steps": 0}, "max_episode_steps"),
         ({"substeps": 0}, "substeps"),
         ({"reward": "nope"}, "unknown reward"),
         ({"reference": "nope"}, "unknown reference"),
-        ({"observation_scale": "nope"}, "observation_scale"),
-        ({"observation_scale": [1.0] * 23}, "observation_scale"),
-        ({"initial_theta": (0.0, 0.0, 4.0)}, "joint_limits"),
         ({"reward_threshold": 0.0}, "reward_threshold"),
         ({"max_joint_velocity": 0.0}, "max_joint_velocity"),
-        ({"initial_noise": float("nan")}, "initial_noise"),
-        ({"protocol_start_probability": 1.5}, "protocol_start_probability"),
-        ({"protocol_start_probability": float("nan")}, "protocol_start_probability"),
+        ({"disturbance_probability": float("nan")}, "disturbance_probability"),
+        ({"substeps": 1.5}, "substeps"),
     ],
 )
 def test_bad_constructor_arguments_raise(kwargs, message):
@@ -157,9 +173,75 @@ def test_bad_constructor_arguments_raise(kwargs, message):
         PhantomOmniTrackingEnv(**kwargs)
 
 
+@pytest.mark.parametrize("removed", ["initial_theta", "initial_noise", "start_near_reference", "random_reference_phase",
+                                     "protocol_start_probability", "torque_penalty", "observation_scale"])
+def test_curricula_and_lost_options_are_not_constructor_arguments(removed):
+    with pytest.raises(TypeError, match=removed):
+        PhantomOmniTrackingEnv(**{removed: 0})
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"theta0": (0.3, 0.3, 0.8)}, "unknown reset option.*'theta0'"),
+        ({"initial_noise": 0.1, "nosie": 1, "zz": 2}, "unknown reset option.*'nosie', 'zz'"),
+        ({"initial_theta": (0.0, 0.0, 4.0)}, "initial_theta"),
+        ({"initial_theta": (0.0, 0.0)}, "initial_theta"),
+        ({"initial_theta": (0.0, np.nan, 0.0)}, "initial_theta"),
+        ({"initial_theta": (0.0, 0.0, 0.0), "start_near_reference": True}, "exclude each other"),
+        ({"start_near_reference": 1}, "start_near_reference"),
+        ({"initial_noise": -0.1}, "initial_noise"),
+        ({"initial_noise": float("nan")}, "initial_noise"),
+        ({"reference_time": float("inf")}, "reference_time"),
+        ({"reference_time": "0"}, "reference_time"),
+        ({"disturbance_probability": 1.5}, "disturbance_probability"),
+        ({"disturbance_probability": True}, "disturbance_probability"),
+        ({"reference": "nope"}, "reference.*unknown reference"),
+        ({"reference": 3}, "reference"),
+    ],
+)
+def test_bad_reset_options_raise_naming_them(options, message):
+    env = PhantomOmniTrackingEnv()
+    with pytest.raises(ValueError, match=message):
+        env.reset(seed=0, options=options)
+    assert "initial_theta" in RESET_OPTIONS
+
+
+def test_reset_options_set_one_episode():
+    env = PhantomOmniTrackingEnv()
+    obs, _ = env.reset(seed=0, options={"initial_theta": (0.1, -0.2, 1.0), "reference_time": np.pi / 2})
+    np.testing.assert_allclose(obs[0:3], [0.1, -0.2, 1.0], rtol=1e-6)
+    np.testing.assert_allclose(obs[12:15], [0.22, 0.12, 0.1], atol=1e-7)  # x_d(π/2) of Eq. 25
+    assert env.reference_time == pytest.approx(np.pi / 2)
+    figure = make_reference("figure_eight")
+    obs, _ = env.reset(options={"reference": figure, "start_near_reference": True})
+    assert env.episode_reference is figure and np.linalg.norm(obs[18:21]) < 1e-6
+    obs, _ = env.reset()  # options do not persist
+    np.testing.assert_allclose(obs[0:3], [0.3, 0.3, 0.8], rtol=1e-6)
+    assert env.episode_reference is env.reference and env.reference_time == 0.0
+
+
+def test_disturbance_option_switches_eq26_per_episode():
+    dfenv, denv = gym.make(DFENV_ID), gym.make(DENV_ID)
+    on, _ = _episode(dfenv, 3, 300, options={"disturbance_probability": 0.2})
+    reference, _ = _episode(denv, 3, 300)
+    np.testing.assert_array_equal(on, reference)  # DFENV switched on is DENV: one code path
+    off, dist = _episode(denv, 3, 300, options={"disturbance_probability": 0.0})
+    np.testing.assert_array_equal(off, _episode(dfenv, 3, 300)[0])
+    assert not dist.any()
+
+
+def test_reference_samples_continue_past_any_horizon():
+    env = PhantomOmniTrackingEnv(reference="random")
+    env.reset(seed=0, options={"reference_time": 2.0})
+    targets = [env.step(np.zeros(3))[4]["target_position"].copy() for _ in range(2600)]
+    times = 2.0 + 0.01 * np.arange(1, 2601)
+    np.testing.assert_allclose(targets, env.reference.position(times), atol=1e-12)
+
+
 @pytest.mark.parametrize("name", sorted(REWARD_FUNCTIONS))
 def test_reward_forms_give_their_formula(name):
-    env = PhantomOmniTrackingEnv(reward=name, torque_penalty=0.5)
+    env = PhantomOmniTrackingEnv(reward=name)
     env.reset(seed=0)
     _, reward, _, _, info = env.step(np.array([1.0, -2.0, 0.5]))
     d = np.linalg.norm(info["tracking_error"])
@@ -168,10 +250,8 @@ def test_reward_forms_give_their_formula(name):
         "reciprocal": 1 / (1 + 2 * d / 0.02),
         "negative_log": -np.log1p(2 * d / 0.02),
         "negative_distance": -d / 0.02,
-        "exp_squared": np.exp(-2 * d / 0.02) - (d / 0.2) ** 2,
     }[name]
-    penalty = 0.5 * np.mean((np.array([1.0, -2.0, 0.5]) / 5.0) ** 2)
-    assert reward == pytest.approx(base - penalty, rel=1e-9)
+    assert reward == pytest.approx(base, rel=1e-9)
 
 
 def test_exp_reward_is_one_at_zero_error_and_e_minus_two_at_threshold():
@@ -180,44 +260,17 @@ def test_exp_reward_is_one_at_zero_error_and_e_minus_two_at_threshold():
     assert f(0.02, 2.0, 0.02) == pytest.approx(np.exp(-2))
 
 
-def test_physical_scaling_round_trips():
-    env = PhantomOmniTrackingEnv(observation_scale="physical")
-    raw_env = PhantomOmniTrackingEnv()
-    obs, _ = env.reset(seed=0)
-    raw, _ = raw_env.reset(seed=0)
-    np.testing.assert_allclose(obs, raw / PHYSICAL_OBSERVATION_SCALE, rtol=1e-6)
-    np.testing.assert_allclose(env.unscale_observation(obs), raw, rtol=1e-6, atol=1e-7)
-    np.testing.assert_allclose(env.unscale_observation(env.scale_observation(raw)), raw, rtol=1e-6, atol=1e-7)
-
-
 def test_random_phase_near_reference_starts_inside_workspace():
-    env = PhantomOmniTrackingEnv(random_reference_phase=True, start_near_reference=True, initial_noise=0.02, max_episode_steps=500)
+    env = PhantomOmniTrackingEnv()
     phases = []
     for seed in range(30):
-        obs, info = env.reset(seed=seed)
+        t0 = np.random.default_rng(seed).uniform(0, 2 * np.pi)
+        obs, info = env.reset(seed=seed, options={"reference_time": t0, "start_near_reference": True, "initial_noise": 0.02})
         phases.append(obs[12:15].copy())
         assert np.linalg.norm(obs[6:9]) <= 0.265 + 1e-9
         # The start is the IK of the (projected) first target, up to the small start noise.
         assert np.linalg.norm(info["tracking_error"]) < 0.03 + max(0.0, np.linalg.norm(obs[12:15]) - 0.265)
     assert np.std(np.array(phases), axis=0).min() > 0.01  # phases really differ
-    for _ in range(500):
-        *_, truncated, _ = env.step(np.zeros(3))
-    assert truncated
-
-
-def test_protocol_start_probability_mixes_in_the_protocol_start():
-    kwargs = dict(random_reference_phase=True, start_near_reference=True, max_episode_steps=500)
-    protocol = PhantomOmniTrackingEnv(max_episode_steps=500).reset(seed=0)[0]
-    env = PhantomOmniTrackingEnv(protocol_start_probability=0.3, **kwargs)
-    starts = [env.reset(seed=seed)[0] for seed in range(200)]
-    from_protocol = [np.allclose(obs, protocol) for obs in starts]
-    assert 0.2 < np.mean(from_protocol) < 0.4  # the protocol's start exactly (angles, phase 0), at the rate asked
-    others = [obs for obs, same in zip(starts, from_protocol) if not same]
-    assert max(np.linalg.norm(obs[18:21]) for obs in others) < 0.05  # the rest start near the reference
-    assert np.linalg.norm(protocol[18:21]) > 0.2
-    # Off (the default), seeded resets are unchanged by the option's existence.
-    np.testing.assert_array_equal(PhantomOmniTrackingEnv(protocol_start_probability=0.0, **kwargs).reset(seed=3)[0],
-                                  PhantomOmniTrackingEnv(**kwargs).reset(seed=3)[0])
 
 
 @pytest.mark.parametrize("name", ["paper", "figure_eight", "random"])

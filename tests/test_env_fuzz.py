@@ -14,20 +14,20 @@ settings_kwargs = dict(max_examples=40, deadline=None, suppress_health_check=[He
 
 valid_settings = st.fixed_dictionaries({
     "reference": st.sampled_from(sorted(REFERENCES)),
-    "max_episode_steps": st.integers(1, 400),
     "dt": st.floats(1e-3, 0.05),
     "substeps": st.integers(1, 4),
     "torque_limit": st.floats(0.01, 50.0),
-    "initial_noise": st.floats(0.0, 1.0),
-    "start_near_reference": st.booleans(),
-    "random_reference_phase": st.booleans(),
     "reward": st.sampled_from(sorted(REWARD_FUNCTIONS)),
     "reward_sensitivity": st.floats(0.01, 10.0),
     "reward_threshold": st.floats(1e-3, 1.0),
-    "torque_penalty": st.floats(0.0, 10.0),
     "disturbance_probability": st.floats(0.0, 1.0),
     "disturbance_scale": st.floats(0.0, 50.0),
-    "observation_scale": st.sampled_from(["none", "physical"]),
+})
+reset_options = st.fixed_dictionaries({}, optional={
+    "initial_noise": st.floats(0.0, 1.0),
+    "start_near_reference": st.booleans(),
+    "reference_time": st.floats(-1e3, 1e3),
+    "disturbance_probability": st.floats(0.0, 1.0),
 })
 any_floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
 actions = st.one_of(
@@ -38,10 +38,11 @@ actions = st.one_of(
 
 
 @settings(**settings_kwargs)
-@given(kwargs=valid_settings, seed=st.integers(0, 2**31 - 1), action_list=st.lists(actions, min_size=1, max_size=60))
-def test_env_never_emits_non_finite_values(kwargs, seed, action_list):
+@given(kwargs=valid_settings, options=reset_options, seed=st.integers(0, 2**31 - 1),
+       action_list=st.lists(actions, min_size=1, max_size=60))
+def test_env_never_emits_non_finite_values(kwargs, options, seed, action_list):
     env = PhantomOmniTrackingEnv(**kwargs)
-    obs, _ = env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed, options=options)
     assert np.isfinite(obs).all()
     for action in action_list:
         if action.shape != (3,) or not np.isfinite(action).all():
@@ -51,6 +52,4 @@ def test_env_never_emits_non_finite_values(kwargs, seed, action_list):
         obs, reward, terminated, truncated, info = env.step(action)
         assert np.isfinite(obs).all() and np.isfinite(reward)
         assert np.all(np.abs(info["torque"]) <= kwargs["torque_limit"] + 1e-9)
-        assert not terminated
-        if truncated:
-            obs, _ = env.reset()
+        assert not terminated and not truncated

@@ -1,9 +1,9 @@
 # RecurrentSAC (SAC-LSTM, the paper's Algorithm 1).
 #
-# Phantom Omni entries: Table A2 (SPEC §4) — actor lr 3e-4, critic lr 3e-3 (qf_learning_rate),
+# Phantom Omni entries: the paper's Table A2 — actor lr 3e-4, critic lr 3e-3 (qf_learning_rate),
 # α lr 3e-4 (ent_coef_learning_rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256
 # (transitions: 256 / sequence_length windows), LSTM hidden 128, 1 layer.
-# The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
+# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
 # training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
 # RecurrentSAC keeps reward negative_distance (DFENV AAE 5.3/4.8/3.1 mm at 100k, one seed): with SB3 SAC's
@@ -17,9 +17,11 @@ PhantomOmniTracking-v0: &phantom
   env_kwargs:
     reward: negative_distance
     max_episode_steps: 500
-    random_reference_phase: true
-    start_near_reference: true
-    initial_noise: 0.05
+  env_wrapper:
+    - phantom_omni.wrappers.TrainingStarts:
+        random_reference_phase: true
+        start_near_reference: true
+        initial_noise: 0.05
   gamma: 0.98
   learning_rate: !!float 3e-4
   qf_learning_rate: !!float 3e-3

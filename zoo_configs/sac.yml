@@ -1,8 +1,8 @@
 # SB3's SAC (the paper's SAC baseline). rl_zoo3's own sac.yml is used for every env not listed here.
 #
-# Phantom Omni entries: Table A2 (SPEC §4) — lr 3e-4 for actor, critic and α (SB3's SAC has a single
+# Phantom Omni entries: the paper's Table A2 — lr 3e-4 for actor, critic and α (SB3's SAC has a single
 # learning rate; RecurrentSAC has separate ones), tau 0.005, buffer 1e6, learning_starts 5000, batch 256.
-# The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
+# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_exp_short: DFENV AAE 2.8/2.5/2.0 mm
 # at 50k steps, median of 3 seeds, vs 12.9/15.9/12.2 mm with reward negative_distance); they shape
 # training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
@@ -17,9 +17,11 @@ PhantomOmniTracking-v0: &phantom
   env_kwargs:
     reward: exp
     max_episode_steps: 500
-    random_reference_phase: true
-    start_near_reference: true
-    initial_noise: 0.05
+  env_wrapper:
+    - phantom_omni.wrappers.TrainingStarts:
+        random_reference_phase: true
+        start_near_reference: true
+        initial_noise: 0.05
   gamma: 0.98
   learning_rate: !!float 3e-4
   tau: 0.005

@@ -1,8 +1,8 @@
 # SACGAIL (the paper's SAC-GAIL baseline): SB3's SAC generator, off-policy discriminator.
 #
-# Phantom Omni entries: Table A2 (SPEC §4) — lr 3e-4 for actor, critic and α (SB3's SAC has a single
+# Phantom Omni entries: the paper's Table A2 — lr 3e-4 for actor, critic and α (SB3's SAC has a single
 # learning rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256, discriminator lr 1e-3.
-# The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
+# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
 # training only: evaluation (python -m sb3_slgail.evaluate) always uses the paper protocol.
 # The env reward is never learned from here (only logged and used by the learning curves); it is
@@ -18,9 +18,11 @@ PhantomOmniTracking-v0: &phantom
   env_kwargs:
     reward: negative_distance
     max_episode_steps: 500
-    random_reference_phase: true
-    start_near_reference: true
-    initial_noise: 0.05
+  env_wrapper:
+    - phantom_omni.wrappers.TrainingStarts:
+        random_reference_phase: true
+        start_near_reference: true
+        initial_noise: 0.05
   gamma: 0.98
   learning_rate: !!float 3e-4
   tau: 0.005

@@ -1,9 +1,9 @@
 # SLGAIL (the paper's Algorithm 2): RecurrentSAC generator, off-policy discriminator.
 #
-# Phantom Omni entries: Table A2 (SPEC §4) — actor lr 3e-4, critic lr 3e-3 (qf_learning_rate),
+# Phantom Omni entries: the paper's Table A2 — actor lr 3e-4, critic lr 3e-3 (qf_learning_rate),
 # α lr 3e-4 (ent_coef_learning_rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256,
 # LSTM hidden 128, 1 layer, discriminator lr 1e-3.
-# The env settings (env_kwargs, VecNormalize on observations only, gamma 0.98) come from the
+# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
 # training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short_pstart: a quarter
 # of the 500-step episodes start as the protocol does, which the shipped SL-GAIL was trained with;
 # 3 seeds at 60k, median DFENV AAE 5.6 / 5.0 / 4.0 mm); they shape training only: evaluation
@@ -22,10 +22,12 @@ PhantomOmniTracking-v0: &phantom
   env_kwargs:
     reward: negative_distance
     max_episode_steps: 500
-    random_reference_phase: true
-    start_near_reference: true
-    initial_noise: 0.05
-    protocol_start_probability: 0.25
+  env_wrapper:
+    - phantom_omni.wrappers.TrainingStarts:
+        random_reference_phase: true
+        start_near_reference: true
+        initial_noise: 0.05
+        protocol_start_probability: 0.25
   gamma: 0.98
   learning_rate: !!float 3e-4
   qf_learning_rate: !!float 3e-3

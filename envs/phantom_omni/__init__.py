@@ -1,15 +1,28 @@
 """The 3-DoF Phantom Omni tracking plant of the SL-GAIL paper (Hu et al., Biomimetics 2024).
 
-gymnasium's ``gymnasium.envs`` entry point (or importing this package) registers:
+gymnasium's ``gymnasium.envs`` entry point (or importing this package) registers, both with a
+3000-step time limit (30 s):
 
 * ``PhantomOmniTracking-v0`` — the disturbance-free environment (DFENV of the paper).
 * ``PhantomOmniTrackingDisturbed-v0`` — the disturbed environment (DENV, Eq. 26: p = 0.2, scale 5 N·m).
+
+Training curricula and task distributions are wrappers (:mod:`phantom_omni.wrappers`) that choose
+each episode's reset options.
 """
 
 from phantom_omni.registration import DENV_ID, DFENV_ID, register_envs
 
 from phantom_omni.env import PhantomOmniTrackingEnv  # noqa: E402  (imports gymnasium, which may call register_envs)
+from phantom_omni.wrappers import ResetOptions, TrainingStarts, split_legacy_env_kwargs  # noqa: E402
 
 register_envs()
 
-__all__ = ["PhantomOmniTrackingEnv", "register_envs", "DFENV_ID", "DENV_ID"]
+__all__ = [
+    "PhantomOmniTrackingEnv",
+    "register_envs",
+    "DFENV_ID",
+    "DENV_ID",
+    "ResetOptions",
+    "TrainingStarts",
+    "split_legacy_env_kwargs",
+]

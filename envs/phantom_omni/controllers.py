@@ -1,6 +1,6 @@
-"""Model-based yardstick: computed-torque control with the exact model (what knowing the model buys).
+"""Model-based yardstick: computed-torque control with the exact model of Eq. 1.
 
-Joint-space computed torque with PID on the inverse-kinematics target (saturated at ±τ_max)::
+Joint-space computed torque with PID on the inverse-kinematics target, saturated at ±τ_max::
 
     θ_d = IK(proj(x_d))                         closest reachable point, elbow up (θ3 > 0)
     θ̇_d, θ̈_d                                   backward differences of θ_d over the control period
@@ -9,13 +9,9 @@ Joint-space computed torque with PID on the inverse-kinematics target (saturated
 
 The loop is feedback-linearised, so each joint error obeys ë + K_d ė + K_p e + K_i ∫e = 0 while the
 torque does not saturate. Default gains: ω_n = 35 rad/s, ζ = 1, K_p = ω_n², K_d = 2ζω_n,
-K_i = 0.3 ω_n³ — tuned on the paper protocol (seeds 0, 1): ω_n 15 → 25 → 35 → 50 rad/s took DENV AAE
-X from 67 → 11 → 7.1 → 5.7 mm (with K_i) while DFENV AAE X went 2.2 → 2.3 → 2.2 → 2.8 mm, and at
-ω_n = 60 the one-step delay destabilises the loop (DFENV AAE X 16 mm); 35 keeps DFENV within 2× of the
-geometric floor on every axis. Without K_i, the disturbance's mean (a 1 N·m slow sinusoid) leaves
-DENV AAE X at 24 mm (ω_n = 25). ``proj`` projects
-out-of-reach targets radially onto the workspace sphere, so the yardstick tracks the geometric floor
-of SPEC §2 wherever the reference leaves the workspace.
+K_i = 0.3 ω_n³; the integral term rejects the slowly varying mean of the Eq. 26 disturbance. ``proj``
+projects out-of-reach targets radially onto the workspace sphere ``|x| ≤ l2 + l3``, the closest
+reachable point.
 
 The controller behaves like an SB3 model: ``predict(obs, state, episode_start, deterministic)``
 returns ``(actions, state)`` and carries its target history in ``state``.
@@ -42,8 +38,6 @@ class ComputedTorqueController:
     :param integral_limit: bound on each joint's error integral (rad·s), anti-windup
     :param dt: control period (s), used for the target derivatives and the integral
     :param torque_limit: saturation (N·m)
-    :param observation_scale: the env's observation scale (see ``PhantomOmniTrackingEnv``), so the
-        controller reads scaled observations correctly; ``None`` means unscaled
     :param params: physical parameters of the model
     """
 
@@ -55,7 +49,6 @@ class ComputedTorqueController:
         integral_limit: float = 0.05,
         dt: float = 0.01,
         torque_limit: float = 5.0,
-        observation_scale: np.ndarray | None = None,
         params: PhantomOmniParams | None = None,
     ):
         self.kp = np.broadcast_to(np.asarray(kp, dtype=np.float64), (3,)).copy()
@@ -64,15 +57,13 @@ class ComputedTorqueController:
         self.integral_limit = float(integral_limit)
         self.dt = float(dt)
         self.torque_limit = float(torque_limit)
-        self.observation_scale = None if observation_scale is None else np.asarray(observation_scale, dtype=np.float64)
         self.params = params or dynamics.DEFAULT_PARAMS
 
     @classmethod
     def for_env(cls, env, **kwargs) -> "ComputedTorqueController":
-        """A controller matched to ``env``'s period, torque limit, observation scale and parameters."""
+        """A controller matched to ``env``'s period, torque limit and parameters."""
         base = env.unwrapped
-        return cls(dt=base.dt, torque_limit=base.torque_limit, observation_scale=base.observation_scale,
-                   params=base.params, **kwargs)
+        return cls(dt=base.dt, torque_limit=base.torque_limit, params=base.params, **kwargs)
 
     def predict(
         self,
@@ -87,8 +78,6 @@ class ComputedTorqueController:
         obs = np.atleast_2d(obs)
         if obs.shape[1] != 24:
             raise ValueError(f"expected observations of 24 entries (Eq. 20), got shape {np.shape(observation)}")
-        if self.observation_scale is not None:
-            obs = obs * self.observation_scale
         n = obs.shape[0]
         theta, dtheta, target = obs[:, 0:3], obs[:, 3:6], obs[:, 12:15]
         theta_d = dynamics.inverse_kinematics(target, self.params, elbow=1.0)

@@ -1,4 +1,4 @@
-"""Rigid-body model of the 3-DoF Phantom Omni arm (SPEC §1, paper Eqs. 1–4), on batches of states.
+"""Rigid-body model of the 3-DoF Phantom Omni arm (paper Eqs. 1–4, Table A1), on batches of states.
 
 Equation of motion (Eq. 1)::
 
@@ -12,8 +12,9 @@ with, writing ``s_i = sin θ_i``, ``c_i = cos θ_i``, ``s23 = sin(θ2+θ3)``, ``
     a1 = k2 c2 s2 + k3 c23 s23 + k4 sin(2θ2+θ3),  a2 = k3 c23 s23 + k4 c2 s23,  a3 = k4 s3
     C = [[-a1 θ̇2 - a2 θ̇3, -a1 θ̇1, -a2 θ̇1], [a1 θ̇1, -a3 θ̇3, -a3 (θ̇2+θ̇3)], [a2 θ̇1, a3 θ̇2, 0]]
 
-(C is the Christoffel-symbol matrix of M; the paper's printed ``cos(2θ2+θ3)`` in a1 is inconsistent
-with M, see SPEC §1.) Forward kinematics (Eq. 4), z up::
+C is the Christoffel-symbol matrix of M, so ``Ṁ − 2C`` is skew-symmetric; the k4 term of a1 is
+``sin(2θ2+θ3)``, the derivative of M's ``2 k4 c2 c23`` (Eq. 2 prints ``cos``, which is inconsistent with M).
+With τ = τ_d = 0 the energy ``½ θ̇ᵀ M θ̇ + P`` is conserved. Forward kinematics (Eq. 4), z up::
 
     r = l2 c2 + l3 c23,   x = [r c1, r s1, l2 s2 + l3 s23],   ẋ = J(θ) θ̇
 
@@ -141,7 +142,7 @@ def _accel(p, q1, q2, d0, d1, d2, t0, t1, t2):
 
 @numba.njit(**_JIT)
 def _stop(q, dq, lower, upper, vmax):
-    """Joint stop of SPEC §2 on one joint: clip θ into [lower, upper], zero the velocity driving into it.
+    """Joint stop on one joint: clip θ into [lower, upper], zero the velocity driving into it.
 
     The velocity is also clipped to ±vmax (a motor speed limit; ``inf`` disables it).
     """
@@ -446,8 +447,7 @@ def inverse_kinematics(
     """Joint angles that put the tip at ``position`` (elbow branch ``sign(θ3) = elbow``).
 
     Points outside the reachable shell ``|l2 − l3| ≤ |x| ≤ l2 + l3`` are first projected radially onto
-    it (shrunk by ``margin`` metres), which is the closest reachable point — the geometric floor of
-    SPEC §2. Shape (3,) or (N, 3).
+    it (shrunk by ``margin`` metres), which is the closest reachable point. Shape (3,) or (N, 3).
     """
     p = params or DEFAULT_PARAMS
     x = np.asarray(position, dtype=np.float64)
@@ -478,7 +478,7 @@ def rk4_step(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance (θ, θ̇) by ``dt`` under zero-order-hold torque ``tau`` (N·m, already saturated).
 
-    ``substeps`` classical RK4 steps of ``dt / substeps``; after each, the joint stops of SPEC §2
+    ``substeps`` classical RK4 steps of ``dt / substeps``; after each, the joint stops
     clip θ into ``joint_limits`` and zero the velocity components that drive into a stop; velocities
     are clipped to ``±velocity_limit`` (rad/s). Returns new arrays ``(θ, θ̇)``; pass ``out=(θ, θ̇)`` (contiguous float64 (N, 3)) to update in place.
     """

@@ -1,7 +1,7 @@
 """Reference tip trajectories x_d(t) with analytic velocity and acceleration, selectable by name.
 
 * ``"paper"`` — Eq. 25 of the paper: ``x_d(t) = [0.1 sin t + 0.12, 0.1 cos t + 0.12, 0.1 sin t]`` (m).
-  About 22 % of it lies outside the reachable sphere ``|x| ≤ l2 + l3 = 0.265 m`` (SPEC §2).
+  Part of it lies outside the reachable sphere ``|x| ≤ l2 + l3 = 0.265 m``.
 * ``"figure_eight"`` — a Lissajous figure-eight ``c + [0, a sin ωt, b sin 2ωt]`` rotated into a plane
   in front of the arm, entirely inside the workspace.
 * ``"random"`` — a seeded smooth sum of sinusoids around a centre, kept inside the workspace by
@@ -16,7 +16,14 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Reference", "PaperReference", "FigureEightReference", "SumOfSinesReference", "make_reference", "REFERENCES"]
+__all__ = [
+    "Reference",
+    "PaperReference",
+    "FigureEightReference",
+    "SumOfSinesReference",
+    "make_reference",
+    "REFERENCES",
+]
 
 
 class Reference:

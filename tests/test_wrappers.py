@@ -1,0 +1,144 @@
+"""Reset-option wrappers: seeded and reproducible, rl-zoo compatible, and the legacy env_kwargs still load."""
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+from phantom_omni import DENV_ID, DFENV_ID, PhantomOmniTrackingEnv
+from legacy_episodes import LEGACY_CONFIGS, legacy_episodes
+from phantom_omni.wrappers import ResetOptions, TrainingStarts, split_legacy_env_kwargs
+
+ROOT = Path(__file__).resolve().parent.parent
+
+def test_legacy_env_kwargs_reproduce_the_former_constructor_episodes():
+    """The episodes the former constructor arguments gave (recorded with phantom_omni before the split)."""
+    recorded = json.loads((ROOT / "tests" / "data" / "legacy_env_episodes.json").read_text())["episodes"]
+    for (env_id, legacy), expected in zip(LEGACY_CONFIGS, recorded):
+        env_kwargs, starts = split_legacy_env_kwargs(legacy)
+        env = gym.make(env_id, **env_kwargs)
+        got = legacy_episodes(TrainingStarts(env, **starts) if starts else env)
+        assert len(got) == len(expected)
+        for row, want in zip(got, expected):
+            np.testing.assert_allclose(row, want, rtol=1e-6, atol=1e-7)
+
+
+def test_split_legacy_env_kwargs():
+    env_kwargs, starts = split_legacy_env_kwargs(LEGACY_CONFIGS[0][1])
+    assert env_kwargs == {"reward": "negative_distance", "max_episode_steps": 500}
+    assert starts == {"random_reference_phase": True, "start_near_reference": True, "initial_noise": 0.05,
+                      "protocol_start_probability": 0.25}
+    assert split_legacy_env_kwargs(None) == ({}, {})
+    assert split_legacy_env_kwargs({"reward": "exp"}) == ({"reward": "exp"}, {})
+    assert split_legacy_env_kwargs({"torque_penalty": 0, "observation_scale": "none"}) == ({}, {})
+    with pytest.raises(ValueError, match="torque_penalty"):
+        split_legacy_env_kwargs({"torque_penalty": 0.1})
+    with pytest.raises(ValueError, match="observation_scale"):
+        split_legacy_env_kwargs({"observation_scale": "physical"})
+    with pytest.raises(ValueError, match="max_episode_steps"):
+        split_legacy_env_kwargs({"max_episode_steps": 0})
+
+
+@pytest.mark.parametrize("config", sorted((ROOT / "trained-agents").glob("*/*/PhantomOmniTracking-v0/config.yml")), ids=str)
+def test_shipped_agents_env_kwargs_load(config):
+    entries = dict(yaml.load(config.read_text(), Loader=yaml.UnsafeLoader))  # our own files
+    env_kwargs, starts = split_legacy_env_kwargs(entries["env_kwargs"])
+    env = TrainingStarts(gym.make(DFENV_ID, **env_kwargs), **starts)
+    assert env.spec.max_episode_steps == 500
+    obs, _ = env.reset(seed=0)
+    assert np.isfinite(obs).all()
+
+
+def _starts(env, seeds):
+    return np.array([env.reset(seed=seed)[0] for seed in seeds])
+
+
+def test_training_starts_are_seeded_and_reproducible():
+    kwargs = dict(start_near_reference=True, random_reference_phase=True, initial_noise=0.05, protocol_start_probability=0.3)
+    a = TrainingStarts(gym.make(DFENV_ID, max_episode_steps=50), **kwargs)
+    b = TrainingStarts(gym.make(DFENV_ID, max_episode_steps=50), **kwargs)
+    np.testing.assert_array_equal(_starts(a, [1, 2, 3]), _starts(b, [1, 2, 3]))
+    # Unseeded resets continue the seeded generator: the same sequence after the same seed.
+    a.reset(seed=7)
+    b.reset(seed=7)
+    np.testing.assert_array_equal(_starts(a, [None] * 5), _starts(b, [None] * 5))
+    assert not np.array_equal(_starts(a, [1]), _starts(a, [2]))
+
+
+def test_training_starts_mix_in_the_protocol_start():
+    protocol = gym.make(DFENV_ID).reset(seed=0)[0]
+    env = TrainingStarts(gym.make(DFENV_ID, max_episode_steps=500), start_near_reference=True,
+                         random_reference_phase=True, protocol_start_probability=0.3)
+    starts = _starts(env, range(200))
+    from_protocol = np.array([np.allclose(obs, protocol) for obs in starts])
+    assert 0.2 < from_protocol.mean() < 0.4
+    assert max(np.linalg.norm(obs[18:21]) for obs in starts[~from_protocol]) < 0.05  # near the reference
+    phases = starts[~from_protocol][:, 12:15]
+    assert np.std(phases, axis=0).min() > 0.01  # random phases
+    assert np.linalg.norm(protocol[18:21]) > 0.2
+
+
+def test_training_starts_defaults_are_the_protocol():
+    plain = gym.make(DFENV_ID)
+    wrapped = TrainingStarts(gym.make(DFENV_ID))
+    np.testing.assert_array_equal(plain.reset(seed=3)[0], wrapped.reset(seed=3)[0])
+
+
+def test_callers_options_override_the_drawn_ones():
+    env = TrainingStarts(gym.make(DFENV_ID), start_near_reference=True, random_reference_phase=True)
+    obs, _ = env.reset(seed=0, options={"initial_theta": (0.1, 0.2, 0.3), "reference_time": 0.0})
+    np.testing.assert_allclose(obs[0:3], [0.1, 0.2, 0.3], rtol=1e-6)
+    np.testing.assert_allclose(obs[12:15], [0.12, 0.22, 0.0], atol=1e-7)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"initial_noise": -1.0}, "initial_noise"),
+        ({"initial_theta": (0.0, 0.0, 4.0)}, "initial_theta"),
+        ({"protocol_start_probability": 1.5}, "protocol_start_probability"),
+        ({"start_near_reference": "yes"}, "start_near_reference"),
+        ({"random_reference_phase": True, "phase_range": 0.0}, "phase_range"),
+    ],
+)
+def test_training_starts_reject_bad_arguments(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        TrainingStarts(gym.make(DFENV_ID), **kwargs)
+
+
+def test_reset_options_wrapper_fixes_options():
+    env = ResetOptions(gym.make(DFENV_ID), initial_theta=(0.3, 0.3, -0.8))
+    np.testing.assert_allclose(env.reset(seed=0)[0][0:3], [0.3, 0.3, -0.8], rtol=1e-6)
+    with pytest.raises(ValueError, match="unknown reset option"):
+        ResetOptions(gym.make(DFENV_ID), theta0=(0.3, 0.3, 0.8))
+
+
+def test_wrappers_recreate_from_the_spec():
+    env = TrainingStarts(gym.make(DFENV_ID, max_episode_steps=40), start_near_reference=True, initial_noise=0.01)
+    again = gym.make(env.spec)
+    assert isinstance(again, TrainingStarts) and again.spec.max_episode_steps == 40
+    np.testing.assert_array_equal(env.reset(seed=2)[0], again.reset(seed=2)[0])
+
+
+def test_zoo_configs_use_the_wrapper_not_env_kwargs():
+    from rl_zoo3.utils import get_wrapper_class
+
+    removed = {"initial_noise", "start_near_reference", "random_reference_phase", "protocol_start_probability", "initial_theta"}
+    for path in sorted((ROOT / "zoo_configs").glob("*.yml")):
+        entry = yaml.safe_load(path.read_text())["PhantomOmniTracking-v0"]
+        assert not removed & set(entry.get("env_kwargs", {})), path
+        env = get_wrapper_class(entry)(gym.make(DFENV_ID, **entry["env_kwargs"]))
+        assert isinstance(env, TrainingStarts) and env.spec.max_episode_steps == 500, path
+        env.reset(seed=0)
+
+
+def test_class_alone_has_no_time_limit():
+    env = PhantomOmniTrackingEnv()
+    env.reset(seed=0)
+    for _ in range(3100):
+        *_, terminated, truncated, info = env.step(np.zeros(3))
+        assert not terminated and not truncated
+    assert info["time"] == pytest.approx(31.0)
