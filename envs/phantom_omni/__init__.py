@@ -13,7 +13,7 @@ each episode's reset options.
 from phantom_omni.registration import DENV_ID, DFENV_ID, register_envs
 
 from phantom_omni.env import PhantomOmniTrackingEnv  # noqa: E402  (imports gymnasium, which may call register_envs)
-from phantom_omni.wrappers import ResetOptions, TrainingStarts, split_legacy_env_kwargs  # noqa: E402
+from phantom_omni.wrappers import RandomTasks, ResetOptions, TrainingStarts, split_legacy_env_kwargs  # noqa: E402
 
 register_envs()
 
@@ -24,5 +24,6 @@ __all__ = [
     "DENV_ID",
     "ResetOptions",
     "TrainingStarts",
+    "RandomTasks",
     "split_legacy_env_kwargs",
 ]

@@ -7,7 +7,8 @@
 * ``"random"`` — a seeded smooth sum of sinusoids around a centre, kept inside the workspace by
   construction (centre distance ± total amplitude stays within the reachable shell).
 
-Every reference maps an array of times ``t`` of shape (T,) to arrays of shape (T, 3).
+:class:`TimeScaledReference` runs any of them faster or slower. Every reference maps an array of
+times ``t`` of shape (T,) to arrays of shape (T, 3).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ __all__ = [
     "PaperReference",
     "FigureEightReference",
     "SumOfSinesReference",
+    "TimeScaledReference",
     "make_reference",
     "REFERENCES",
 ]
@@ -156,8 +158,37 @@ class SumOfSinesReference(Reference):
         acc = (-a * w * w * np.sin(arg)).sum(-1)
         return pos, vel, acc
 
+    def peak_speed_bound(self) -> float:
+        """An upper bound on the tip speed ‖ẋ_d‖ (m/s): the norm of the per-axis sums Σ_k A_k ω_k."""
+        return float(np.linalg.norm((self.amplitudes * self.omegas).sum(axis=1)))
+
     def __repr__(self) -> str:
         return f"SumOfSinesReference(seed={self.seed})"
+
+
+class TimeScaledReference(Reference):
+    """``reference`` run at ``speed`` times its own pace: ``x_d(t) = x_base(speed · t)``.
+
+    Velocities scale by ``speed``, accelerations by ``speed²``; the path in space is unchanged.
+
+    :param reference: the base reference
+    :param speed: time-scale factor (> 0)
+    """
+
+    name = "time_scaled"
+
+    def __init__(self, reference: Reference, speed: float):
+        if not (np.isfinite(speed) and speed > 0):
+            raise ValueError(f"speed must be a positive number, got {speed!r}")
+        self.base, self.speed = reference, float(speed)
+        self.period = None if reference.period is None else reference.period / self.speed
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        pos, vel, acc = self.base.evaluate(self.speed * np.asarray(t, dtype=np.float64))
+        return pos, self.speed * vel, self.speed**2 * acc
+
+    def __repr__(self) -> str:
+        return f"TimeScaledReference({self.base!r}, speed={self.speed:g})"
 
 
 REFERENCES: dict[str, Callable[..., Reference]] = {

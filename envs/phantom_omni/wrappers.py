@@ -14,6 +14,8 @@ usable from rl-zoo's YAML::
 * :class:`ResetOptions` — the same options at every reset (e.g. other start angles for evaluation).
 * :class:`TrainingStarts` — short training episodes on the env's reference: random phase, start near
   the reference, a share of protocol starts.
+* :class:`RandomTasks` — a general task distribution (:class:`~phantom_omni.tasks.TaskDistribution`):
+  random reachable references and starts, the disturbance in a share of the episodes.
 
 :func:`split_legacy_env_kwargs` converts the ``env_kwargs`` of run folders made when these curricula
 were constructor arguments.
@@ -29,8 +31,9 @@ from gymnasium.utils import seeding
 
 from phantom_omni.env import PROTOCOL_INITIAL_THETA
 from phantom_omni.registration import MAX_EPISODE_STEPS, validate_max_episode_steps
+from phantom_omni.tasks import TaskDistribution
 
-__all__ = ["ResetOptions", "TrainingStarts", "split_legacy_env_kwargs", "LEGACY_CURRICULUM_KEYS"]
+__all__ = ["ResetOptions", "TrainingStarts", "RandomTasks", "split_legacy_env_kwargs", "LEGACY_CURRICULUM_KEYS"]
 
 _START_KEYS = ("initial_theta", "start_near_reference")
 
@@ -145,6 +148,45 @@ class TrainingStarts(_DrawnOptions):
             options["start_near_reference"] = True
         else:
             options["initial_theta"] = self.protocol_options["initial_theta"]
+        return options
+
+
+class RandomTasks(_DrawnOptions):
+    """A general task distribution: every episode a new reachable reference, start and disturbance.
+
+    The tasks are those of :class:`~phantom_omni.tasks.TaskDistribution` (the keyword arguments are
+    its parameters), drawn from the env's seeded ``np_random``:
+
+    * the paper's protocol (Eq. 25 from θ(0) = (0.3, 0.3, 0.8)) in ``protocol_share`` of the episodes (0.1);
+    * otherwise a reference from :func:`~phantom_omni.tasks.task_reference`: a sum of 1–4 sinusoids per
+      axis or a figure-eight, centred 0.12–0.19 m from the shoulder in front of the arm, 1.5–8 cm in
+      extent, every point within 0.05–0.245 m of the shoulder (reachable), peak tip speed 0.25–2.5 times
+      the paper curve's (fastest sinusoid ≤ 8 rad/s), entered at a random time; the held-out reference
+      seeds (:data:`~phantom_omni.tasks.HELD_OUT_REFERENCE_SEEDS`) never occur;
+    * the start at rest: in ``near_start_share`` (0.3) of those episodes the inverse kinematics of the
+      first target plus N(0, 0.05²) rad, otherwise uniform over the joint working range
+      (:data:`~phantom_omni.tasks.WORKING_RANGE`), so mostly far from the curve; never within 0.15 rad
+      of a held-out start (:data:`~phantom_omni.tasks.HELD_OUT_STARTS`);
+    * the Eq. 26 disturbance (per-step probability 0.2) in ``disturbance_share`` (0.3) of all episodes,
+      none in the others, whatever the wrapped env's own ``disturbance_probability``.
+
+    :attr:`task` describes the current episode's draw (``kind``: protocol/near/far, ``reference_seed``,
+    ``disturbed``).
+
+    :param env: the environment (its observation, action, reward and time limit are unchanged)
+    :param distribution_kwargs: parameters of :class:`~phantom_omni.tasks.TaskDistribution`
+    """
+
+    def __init__(self, env: gym.Env, **distribution_kwargs: Any):
+        super().__init__(env, **distribution_kwargs)
+        try:
+            self.distribution = TaskDistribution(**distribution_kwargs)
+        except TypeError as exc:
+            raise ValueError(f"RandomTasks: {exc}") from None
+        self.task: dict[str, Any] | None = None
+
+    def draw_options(self, rng: np.random.Generator) -> dict[str, Any]:
+        options, self.task = self.distribution.sample(rng)
         return options
 
 

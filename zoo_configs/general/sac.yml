@@ -1,0 +1,40 @@
+# SB3's SAC on the general task distribution (phantom_omni.wrappers.RandomTasks): every episode a new
+# reachable reference (sums of sinusoids and figure-eights of random size, centre, frequency content and
+# speed, up to 2.5x the paper curve's peak speed), a random start at rest (mostly far from the curve),
+# the paper's protocol in 10 % of the episodes and the Eq. 26 disturbance in 30 % of them. The held-out
+# reference seeds and starts of phantom_omni.tasks are never drawn. The observation is the paper's
+# (Eq. 20), so the trained policy runs on any task.
+#
+#   python train.py --algo sac --env PhantomOmniTracking-v0 -conf zoo_configs/general/sac.yml
+#
+# Learning settings as zoo_configs/sac.yml (the paper's Table A2, VecNormalize on observations, gamma 0.98);
+# the reward is the dense negative_distance because most episodes start far from the reference.
+# Not tuned yet: no measured result comes with this variant.
+PhantomOmniTracking-v0: &phantom
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  callback:
+    - sb3_slgail.callbacks.DivergenceCallback
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  env_kwargs:
+    reward: negative_distance
+    max_episode_steps: 500
+  env_wrapper:
+    - phantom_omni.wrappers.RandomTasks:
+        protocol_share: 0.1
+        near_start_share: 0.3
+        disturbance_share: 0.3
+        disturbance_probability: 0.2
+  gamma: 0.98
+  learning_rate: !!float 3e-4
+  tau: 0.005
+  buffer_size: 1000000
+  learning_starts: 5000
+  batch_size: 256
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+
+# The wrapper sets the disturbance of every episode, so the disturbed id trains on the same tasks.
+PhantomOmniTrackingDisturbed-v0:
+  <<: *phantom
