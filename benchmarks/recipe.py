@@ -160,7 +160,7 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
-    import phantom_omni  # noqa: F401
+    from phantom_omni.wrappers import TrainingStarts, split_legacy_env_kwargs
     from sb3_slgail.evaluation import evaluate_tracking
 
     torch.set_num_threads(1)
@@ -170,7 +170,9 @@ def run_one(name: str, seed: int, steps: int, eval_every: int, algo: str, demons
     env_kwargs = cfg["env_kwargs"]
     eval_kwargs = {k: v for k, v in env_kwargs.items() if k not in PROTOCOL_KEYS}
     start_theta = evaluation_start(env_kwargs)
-    venv = make_vec_env("PhantomOmniTracking-v0", n_envs=1, seed=seed, env_kwargs=env_kwargs)
+    make_kwargs, starts = split_legacy_env_kwargs(env_kwargs)  # the curriculum keys are TrainingStarts'
+    venv = make_vec_env("PhantomOmniTracking-v0", n_envs=1, seed=seed, env_kwargs=make_kwargs,
+                        wrapper_class=TrainingStarts if starts else None, wrapper_kwargs=starts or None)
     if cfg["normalize"]:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
     algo_cls, policy, extra = _algos()[algo]

@@ -32,7 +32,7 @@ import torch  # noqa: E402
 from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.monitor import Monitor  # noqa: E402
 
-from phantom_omni import DENV_ID  # noqa: E402
+from phantom_omni import DENV_ID, TrainingStarts  # noqa: E402
 from phantom_omni.controllers import ComputedTorqueController  # noqa: E402
 from sb3_slgail import rerun_logging  # noqa: E402
 from sb3_slgail.callbacks import RerunCallback  # noqa: E402
@@ -86,7 +86,7 @@ class _TimedRerunCallback(RerunCallback):
 
 def training(episode_steps: int, segments: int, episodes_per_segment: int, folder: Path) -> dict:
     def make_model() -> SAC:
-        env = Monitor(gym.make("PhantomOmniTracking-v0", max_episode_steps=episode_steps, initial_noise=0.1))
+        env = TrainingStarts(Monitor(gym.make("PhantomOmniTracking-v0", max_episode_steps=episode_steps)), initial_noise=0.1)
         return SAC("MlpPolicy", env, learning_starts=100, batch_size=64, policy_kwargs={"net_arch": [64, 64]},
                    seed=0, verbose=0)
 

@@ -79,7 +79,7 @@ def main() -> None:
     env = make_protocol_env("PhantomOmniTracking-v0")
     env.reset(seed=0)
     base = env.unwrapped
-    n_steps = base.max_episode_steps
+    n_steps = env.spec.max_episode_steps
     contribution = lambda e: np.sqrt((np.asarray(e) ** 2).sum(axis=0) / n_steps) * 1e3  # noqa: E731  (mm)
 
     ct = rollout(ComputedTorqueController.for_env(env), seeds=[0])

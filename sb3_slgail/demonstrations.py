@@ -47,6 +47,7 @@ def collect_demonstrations(
     env_kwargs: Mapping[str, Any] | None = None,
     vec_normalize: Any = None,
     deterministic: bool = True,
+    env_wrapper: Callable[[gym.Env], gym.Env] | None = None,
 ) -> list:
     """Roll out ``policy`` (SB3 model, recurrent or not, or anything with SB3's ``predict``).
 
@@ -58,6 +59,8 @@ def collect_demonstrations(
     :param vec_normalize: VecNormalize stats (object or path) the expert was trained with; the
         demonstrations keep the env's own (unnormalised) observations
     :param deterministic: use the expert's deterministic action
+    :param env_wrapper: applied to each env after ``gym.make`` (e.g. a training-start wrapper), as rl-zoo's
+        ``env_wrapper``
     :return: a list of ``imitation.data.types.TrajectoryWithRew`` without infos
     """
     from imitation.data import rollout
@@ -68,7 +71,8 @@ def collect_demonstrations(
 
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
-    venv = DummyVecEnv([lambda: RolloutInfoWrapper(gym.make(env_id, **(env_kwargs or {})))])
+    wrap = env_wrapper or (lambda env: env)
+    venv = DummyVecEnv([lambda: RolloutInfoWrapper(wrap(gym.make(env_id, **(env_kwargs or {}))))])
     venv.seed(seed)
     normalizer = _frozen_vecnormalize(vec_normalize, DummyVecEnv([lambda: gym.make(env_id, **(env_kwargs or {}))])) \
         if vec_normalize is not None else None
@@ -228,7 +232,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--env", default="PhantomOmniTracking-v0")
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--env-kwargs", type=json.loads, default=None, help="JSON env options (override the agent's)")
+    parser.add_argument("--env-kwargs", type=json.loads, default=None,
+                        help="JSON env options (override the agent's); the former curriculum options "
+                             "(random_reference_phase, start_near_reference, initial_noise, ...) go to TrainingStarts")
     parser.add_argument("--output", type=Path, required=True)
     args = parser.parse_args(argv)
     from sb3_slgail.agents import load_agent
@@ -237,13 +243,17 @@ def main(argv: list[str] | None = None) -> None:
         agent = load_agent(args.agent, env_id=args.env)
     except ValueError as exc:
         parser.exit(2, f"error: {exc}\n")
-    env_kwargs = {**agent.env_kwargs, **(args.env_kwargs or {})}
+    from phantom_omni.wrappers import TrainingStarts, split_legacy_env_kwargs
+
+    env_kwargs, starts = split_legacy_env_kwargs({**agent.env_kwargs, **(args.env_kwargs or {})})
+    env_wrapper = (lambda env: TrainingStarts(env, **starts)) if starts else None
     policy = agent.policy
     if args.agent == "computed_torque":
         from phantom_omni.controllers import ComputedTorqueController
 
         policy = ComputedTorqueController.for_env(gym.make(args.env, **env_kwargs))
-    trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path)
+    trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path,
+                                          env_wrapper=env_wrapper)
     out = save_demonstrations(trajectories, args.output, gym.make(args.env, **env_kwargs), args.env, env_kwargs)
     returns = [float(np.sum(t.rews)) for t in trajectories]
     print(f"saved {len(trajectories)} episodes ({sum(len(t.acts) for t in trajectories)} transitions) to {out}; "

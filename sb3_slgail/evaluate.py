@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--envs", nargs="+", default=["DFENV", "DENV"], choices=["DFENV", "DENV"])
     parser.add_argument("--env-kwargs", type=json.loads, default=None,
-                        help="JSON env options the agents were trained with (e.g. '{\"observation_scale\": \"physical\"}')")
+                        help="JSON env options the agents were trained with (e.g. '{\"reward\": \"exp\"}')")
     parser.add_argument("--initial-theta", nargs=3, type=float, default=None, metavar=("TH1", "TH2", "TH3"),
                         help="start joint angles (rad) instead of SPEC's reading 0.3 0.3 0.8 of the paper's θ(0) "
                              "(a sign may have been lost in print; see benchmarks/initial_state_readings.py)")
@@ -52,7 +52,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     torch.set_num_threads(1)
     from sb3_slgail.agents import load_agent
-    from sb3_slgail.evaluation import PROTOCOL, evaluate_tracking, geometric_floor
+    from sb3_slgail.evaluation import PROTOCOL, PROTOCOL_INITIAL_THETA, evaluate_tracking, geometric_floor
     from sb3_slgail.tables import all_tables
 
     specs = [parse_agent(a) for a in args.agent] + ([(None, args.controller)] if args.controller else [])
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "agents": results,
             "geometric_floor": floor.as_dict(),
             "seeds": args.seeds,
-            "initial_theta": list(args.initial_theta or PROTOCOL["initial_theta"]),
+            "initial_theta": list(args.initial_theta or PROTOCOL_INITIAL_THETA),
             "command": " ".join(["python -m sb3_slgail.evaluate", *(argv if argv is not None else sys.argv[1:])]),
             "python": platform.python_version(),
         }

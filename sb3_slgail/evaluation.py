@@ -23,7 +23,8 @@ import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import phantom_omni  # noqa: F401  (registers the envs)
-from phantom_omni import DENV_ID, DFENV_ID
+from phantom_omni import DENV_ID, DFENV_ID, ResetOptions, split_legacy_env_kwargs
+from phantom_omni.env import PROTOCOL_INITIAL_THETA
 
 __all__ = [
     "PROTOCOL",
@@ -43,13 +44,9 @@ PROTOCOL: dict[str, Any] = {
     "reference_kwargs": None,
     "max_episode_steps": 3000,
     "dt": 0.01,
-    "initial_theta": (0.3, 0.3, 0.8),
-    "initial_noise": 0.0,
-    "start_near_reference": False,
-    "random_reference_phase": False,
-    "protocol_start_probability": 0.0,
 }
-"""Env settings the paper's evaluation fixes, whatever the policy was trained with."""
+"""Env settings the paper's evaluation fixes, whatever the policy was trained with (``max_episode_steps``
+goes to ``gym.make``'s time limit). The start is the env's default reset: θ(0) = (0.3, 0.3, 0.8), phase 0."""
 
 ENVIRONMENTS: dict[str, str] = {"DFENV": DFENV_ID, "DENV": DENV_ID}
 
@@ -111,14 +108,16 @@ def make_protocol_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None,
         printed θ(0), for the other sign readings (``benchmarks/initial_state_readings.py``); everything
         else of the protocol stays
     """
-    kwargs = {k: v for k, v in (env_kwargs or {}).items() if k not in ("disturbance_probability",)}
+    kwargs, _ = split_legacy_env_kwargs(env_kwargs)  # training curricula (wrappers) do not apply
+    kwargs = {k: v for k, v in kwargs.items() if k not in ("disturbance_probability",)}
     kwargs.update(PROTOCOL)
+    env = gym.make(env_id, **kwargs)
     if initial_theta is not None:
         theta = np.asarray(initial_theta, dtype=np.float64)
         if theta.shape != (3,) or not np.all(np.isfinite(theta)):
             raise ValueError(f"initial_theta must be 3 finite joint angles (rad), got {initial_theta!r}")
-        kwargs["initial_theta"] = tuple(theta.tolist())
-    return gym.make(env_id, **kwargs)
+        env = ResetOptions(env, initial_theta=tuple(theta.tolist()))
+    return env
 
 
 def rollout(
@@ -136,7 +135,7 @@ def rollout(
     :param policy: anything with SB3's ``predict``
     :param env_id: ``PhantomOmniTracking-v0`` (DFENV) or ``PhantomOmniTrackingDisturbed-v0`` (DENV)
     :param seeds: one episode per seed
-    :param env_kwargs: options the policy was trained with (e.g. ``observation_scale``); the protocol
+    :param env_kwargs: options the policy was trained with (e.g. ``reward``); the protocol
         keys of :data:`PROTOCOL` are forced
     :param vec_normalize: VecNormalize statistics (object or path of ``vecnormalize.pkl``) the policy
         was trained with; applied to observations only, frozen
@@ -157,7 +156,7 @@ def rollout(
     if vec_normalize is not None:
         venv = _frozen_vecnormalize(vec_normalize, venv)
         obs = venv.normalize_obs(obs)
-    n_steps = envs[0].unwrapped.max_episode_steps
+    n_steps = envs[0].spec.max_episode_steps
     n = len(seeds)
     shape = (n, n_steps, 3)
     rec = {k: np.zeros(shape) for k in ("errors", "torques", "tip", "target", "disturbance", "joint_angles")}

@@ -518,10 +518,31 @@ def enjoy(argv: Optional[Sequence[str]] = None) -> None:
             _swapped(sys, "argv", _argv("enjoy.py", argv)),
             _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()),
             _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics),
+            _swapped(rl_zoo3.enjoy, "create_test_env", _create_test_env),
         ):
             rl_zoo3.enjoy.enjoy()
     except BadFileError as exc:
         raise SystemExit(f"error: {exc}") from exc
+
+
+def _create_test_env(env_id: str, *args: Any, env_kwargs: Optional[Dict[str, Any]] = None,
+                     hyperparams: Optional[Dict[str, Any]] = None, **kwargs: Any) -> VecEnv:
+    """rl_zoo3's ``create_test_env``; a Phantom Omni run folder's former curriculum ``env_kwargs``
+    (``random_reference_phase``, ...) become the ``TrainingStarts`` wrapper they now are."""
+    import rl_zoo3.utils
+
+    from phantom_omni.registration import DENV_ID, DFENV_ID
+
+    if env_id in (DFENV_ID, DENV_ID):
+        from phantom_omni.wrappers import split_legacy_env_kwargs
+
+        env_kwargs, starts = split_legacy_env_kwargs(env_kwargs)
+        if starts:
+            hyperparams = dict(hyperparams or {})
+            wrappers = hyperparams.get("env_wrapper") or []
+            hyperparams["env_wrapper"] = [*(wrappers if isinstance(wrappers, list) else [wrappers]),
+                                          {"phantom_omni.wrappers.TrainingStarts": starts}]
+    return rl_zoo3.utils.create_test_env(env_id, *args, env_kwargs=env_kwargs, hyperparams=hyperparams, **kwargs)
 
 
 class _CheckedStatistics:

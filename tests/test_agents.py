@@ -38,10 +38,10 @@ def test_zoo_run_folder_reads_env_kwargs_and_vecnormalize(tmp_path, tiny_sac_zip
     VecNormalize(DummyVecEnv([lambda: gym.make(ENV)])).save(str(run / ENV / "vecnormalize.pkl"))
     (run / ENV / "config.yml").write_text(
         "!!python/object/apply:collections.OrderedDict\n"
-        "- - - env_kwargs\n    - observation_scale: physical\n  - - gamma\n    - 0.98\n"
+        "- - - env_kwargs\n    - reward: negative_distance\n  - - gamma\n    - 0.98\n"
     )
     agent = load_agent(f"sac:{run}")
-    assert agent.env_kwargs == {"observation_scale": "physical"}
+    assert agent.env_kwargs == {"reward": "negative_distance"}
     assert agent.vec_normalize_path == run / ENV / "vecnormalize.pkl"
 
 
@@ -81,3 +81,23 @@ def test_algorithm_registry_resolves_ours():
 
     assert algorithm_class("recurrent_sac") is RecurrentSAC
     assert algorithm_class("slgail") is SLGAIL and algorithm_class("sac_gail") is SACGAIL
+
+
+def test_shipped_legacy_run_folder_still_loads_for_enjoy_demonstrations_and_evaluation(tmp_path, capsys):
+    """The shipped runs' config.yml / args.yml hold the former curriculum env_kwargs (initial_noise, ...)."""
+    from pathlib import Path
+
+    from sb3_slgail import demonstrations
+    from sb3_slgail.evaluation import rollout
+    from sb3_slgail.zoo import enjoy
+
+    agents = Path(__file__).resolve().parent.parent / "trained-agents"
+    enjoy(["--algo", "sac", "--env", ENV, "-f", str(agents), "--exp-id", "2", "--no-render", "-n", "30", "--deterministic"])
+    demonstrations.main(["--agent", f"sac:{agents / 'sac' / f'{ENV}_2'}", "--episodes", "1",
+                         "--env-kwargs", '{"max_episode_steps": 40}', "--output", str(tmp_path / "demos")])
+    assert "saved 1 episodes (40 transitions)" in capsys.readouterr().out
+    agent = load_agent(f"sac:{agents / 'sac' / f'{ENV}_2'}")
+    assert agent.env_kwargs["start_near_reference"] is True  # recorded as it was
+    ro = rollout(agent.policy, env_kwargs=agent.env_kwargs, vec_normalize=agent.vec_normalize_path)
+    assert ro.errors.shape == (1, 3000, 3)  # the protocol: 3000 steps from θ(0), whatever the training curriculum
+    np.testing.assert_allclose(ro.joint_angles[0, 0], [0.3, 0.3, 0.8], atol=0.05)

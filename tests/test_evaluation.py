@@ -2,6 +2,7 @@
 
 import json
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -33,12 +34,13 @@ def test_geometric_floor_matches_spec():
 
 
 def test_protocol_is_forced_over_training_options():
+    # A shipped run's legacy env_kwargs: the curriculum is dropped (it was a training wrapper), the reward kept.
     env = make_protocol_env("PhantomOmniTracking-v0", {"max_episode_steps": 500, "random_reference_phase": True,
-                                                        "observation_scale": "physical", "protocol_start_probability": 0.5})
-    base = env.unwrapped
-    assert base.max_episode_steps == PROTOCOL["max_episode_steps"] and not base.random_reference_phase
-    assert base.protocol_start_probability == 0.0  # its draw would shift DENV's disturbance sequence
-    assert base.observation_scale[0] == pytest.approx(np.pi)  # a training option that is kept
+                                                        "reward": "negative_distance", "protocol_start_probability": 0.5})
+    assert env.spec.max_episode_steps == PROTOCOL["max_episode_steps"] and isinstance(env, gym.wrappers.TimeLimit)
+    assert env.unwrapped.reward_function.__name__ == "negative_distance_reward"  # a training option that is kept
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(obs, gym.make("PhantomOmniTracking-v0").reset(seed=0)[0])  # the protocol start
 
 
 def test_training_under_disturbance_leaves_the_environments_their_own():
@@ -65,15 +67,6 @@ def test_dfenv_is_deterministic_and_denv_depends_on_seed(controller_results):
     np.testing.assert_array_equal(dfenv[0], dfenv[1])
     assert not np.array_equal(denv[0], denv[1])
     assert np.all(denv.mean(0) > dfenv.mean(0))
-
-
-def test_controller_reads_scaled_observations():
-    import gymnasium as gym
-
-    env = gym.make("PhantomOmniTracking-v0", observation_scale="physical")
-    scaled = rollout(ComputedTorqueController.for_env(env), env_kwargs={"observation_scale": "physical"})
-    plain = rollout(ComputedTorqueController())
-    np.testing.assert_allclose(scaled.errors, plain.errors, atol=1e-5)
 
 
 def test_rollout_threads_recurrent_state_and_episode_start():
@@ -107,11 +100,11 @@ def test_cli_names_a_missing_model(tmp_path):
 
 
 def test_initial_theta_replaces_only_the_start_angles():
-    env = make_protocol_env("PhantomOmniTracking-v0", {"observation_scale": "physical"}, initial_theta=(0.3, 0.3, -0.8))
-    base = env.unwrapped
-    np.testing.assert_allclose(base.initial_theta, [0.3, 0.3, -0.8])
-    assert base.initial_noise == 0.0 and not base.start_near_reference and base.max_episode_steps == 3000
-    _, info = env.reset(seed=0)
+    env = make_protocol_env("PhantomOmniTracking-v0", {"reward": "exp"}, initial_theta=(0.3, 0.3, -0.8))
+    assert env.spec.max_episode_steps == 3000
+    obs, info = env.reset(seed=0)
+    np.testing.assert_allclose(obs[0:3], [0.3, 0.3, -0.8], rtol=1e-6)
+    np.testing.assert_array_equal(obs[3:6], 0.0)
     # SPEC's reading starts 156 mm off in Z; the θ3 sign flip only 22 mm.
     assert abs(info["tracking_error"][2]) == pytest.approx(0.0224, abs=1e-3)
     for bad in [(0.3, 0.3), (0.3, float("nan"), 0.8)]:

@@ -14,7 +14,7 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from phantom_omni import DENV_ID, dynamics
+from phantom_omni import DENV_ID, TrainingStarts, dynamics
 from phantom_omni.controllers import ComputedTorqueController
 from sb3_slgail import rerun_logging, replay
 from sb3_slgail.callbacks import RerunCallback
@@ -114,8 +114,8 @@ def _recurrent_sac(env):
 @pytest.mark.parametrize("make_model", [_sac, _recurrent_sac], ids=["SAC", "RecurrentSAC"])
 def test_callback_logs_every_nth_episode_during_learn(make_model, tmp_path):
     steps = 40
-    venv = VecNormalize(DummyVecEnv([lambda: Monitor(gym.make("PhantomOmniTracking-v0", max_episode_steps=steps,
-                                                              observation_scale="physical", initial_noise=0.1))]))
+    venv = VecNormalize(DummyVecEnv([lambda: TrainingStarts(Monitor(gym.make("PhantomOmniTracking-v0", max_episode_steps=steps)),
+                                                            initial_noise=0.1)]))
     model = make_model(venv)
     callback = RerunCallback(log_every_episodes=3, recording_path=str(tmp_path / "train.rrd"))
     model.learn(7 * steps, callback=callback, log_interval=1)

@@ -169,9 +169,9 @@ def test_yaml_and_params_reach_the_constructor(zoo: Runs) -> None:
     assert slgail.ent_coef_lr_schedule(0.5) == pytest.approx(2.5e-4)
 
     config = yaml.load((run_folder(zoo.logs, "slgail") / ENV_ID / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
-    assert config["env_kwargs"] == {"reward": "negative_distance", "max_episode_steps": 100, "random_reference_phase": True,
-                          "start_near_reference": True, "initial_noise": 0.05,
-                          "protocol_start_probability": 0.25}  # YAML, one key from --env-kwargs
+    assert config["env_kwargs"] == {"reward": "negative_distance", "max_episode_steps": 100}  # YAML, one key from --env-kwargs
+    assert config["env_wrapper"] == [{"phantom_omni.wrappers.TrainingStarts": {
+        "random_reference_phase": True, "start_near_reference": True, "initial_noise": 0.05, "protocol_start_probability": 0.25}}]
 
 
 @pytest.mark.parametrize("algo", ALGOS)
