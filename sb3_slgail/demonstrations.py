@@ -49,6 +49,7 @@ def collect_demonstrations(
     env_kwargs: Mapping[str, Any] | None = None,
     vec_normalize: Any = None,
     deterministic: bool = True,
+    env_wrapper: Callable[[gym.Env], gym.Env] | None = None,
 ) -> list:
     """Roll out ``policy`` (SB3 model, recurrent or not, or anything with SB3's ``predict``).
 
@@ -60,11 +61,14 @@ def collect_demonstrations(
     :param vec_normalize: VecNormalize stats (object or path) the expert was trained with; the
         demonstrations keep the env's own (unnormalised) observations
     :param deterministic: use the expert's deterministic action
+    :param env_wrapper: applied to each env after ``gym.make`` (e.g. a training-start wrapper), as rl-zoo's
+        ``env_wrapper``
     :return: a list of ``imitation.data.types.TrajectoryWithRew`` without infos
     """
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
-    venv = DummyVecEnv([lambda: RolloutInfoWrapper(gym.make(env_id, **(env_kwargs or {})))])
+    wrap = env_wrapper or (lambda env: env)
+    venv = DummyVecEnv([lambda: RolloutInfoWrapper(wrap(gym.make(env_id, **(env_kwargs or {}))))])
     venv.seed(seed)
     normalizer = frozen_vec_normalize(vec_normalize, DummyVecEnv([lambda: gym.make(env_id, **(env_kwargs or {}))])) \
         if vec_normalize is not None else None

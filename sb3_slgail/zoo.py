@@ -500,10 +500,12 @@ def train(argv: Optional[Sequence[str]] = None) -> None:
         raise SystemExit(f"error: {exc}") from exc
 
 
-def enjoy(argv: Optional[Sequence[str]] = None) -> None:
-    """rl_zoo3's ``enjoy.py`` with our algorithms and envs; off-policy agents load without a replay buffer.
+def enjoy(argv: Optional[Sequence[str]] = None, create_test_env: Optional[Callable[..., VecEnv]] = None) -> None:
+    """rl_zoo3's ``enjoy.py`` with our algorithms; off-policy agents load without a replay buffer.
 
     :param argv: command-line arguments (default: ``sys.argv[1:]``), exactly the zoo's
+    :param create_test_env: stands in for ``rl_zoo3.utils.create_test_env`` (same signature), e.g. to
+        translate a run folder's older ``env_kwargs``; ``None``: rl_zoo3's own
     :raises SystemExit: with the message of a bad model or ``vecnormalize.pkl`` file instead of a traceback
     """
     import rl_zoo3.enjoy
@@ -516,6 +518,7 @@ def enjoy(argv: Optional[Sequence[str]] = None) -> None:
             _swapped(sys, "argv", _argv("enjoy.py", argv)),
             _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()),
             _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics),
+            _swapped(rl_zoo3.enjoy, "create_test_env", create_test_env or rl_zoo3.utils.create_test_env),
         ):
             rl_zoo3.enjoy.enjoy()
     except BadFileError as exc:

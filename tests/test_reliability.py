@@ -445,7 +445,7 @@ def zoo_run(tmp_path_factory) -> Path:
 def test_enjoy_names_bad_files(tmp_path, zoo_run, case, message):
     import shutil
 
-    from sb3_slgail.zoo import enjoy
+    from slgail_paper.zoo import enjoy
 
     logs = tmp_path / "logs"
     shutil.copytree(zoo_run, logs)

@@ -16,6 +16,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 from phantom_omni.controllers import ComputedTorqueController
+from phantom_omni.wrappers import TrainingStarts, split_legacy_env_kwargs
 
 from sb3_slgail.demonstrations import collect_demonstrations, save_demonstrations
 from slgail_paper.agents import load_agent
@@ -30,18 +31,22 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--env", default="PhantomOmniTracking-v0")
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--env-kwargs", type=json.loads, default=None, help="JSON env options (override the agent's)")
+    parser.add_argument("--env-kwargs", type=json.loads, default=None,
+                        help="JSON env options (override the agent's); the former curriculum options "
+                             "(random_reference_phase, start_near_reference, initial_noise, ...) go to TrainingStarts")
     parser.add_argument("--output", type=Path, required=True)
     args = parser.parse_args(argv)
     try:
         agent = load_agent(args.agent, env_id=args.env)
     except ValueError as exc:
         parser.exit(2, f"error: {exc}\n")
-    env_kwargs = {**agent.env_kwargs, **(args.env_kwargs or {})}
+    env_kwargs, starts = split_legacy_env_kwargs({**agent.env_kwargs, **(args.env_kwargs or {})})
+    env_wrapper = (lambda env: TrainingStarts(env, **starts)) if starts else None
     policy = agent.policy
     if args.agent == "computed_torque":
         policy = ComputedTorqueController.for_env(gym.make(args.env, **env_kwargs))
-    trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path)
+    trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path,
+                                          env_wrapper=env_wrapper)
     out = save_demonstrations(trajectories, args.output, gym.make(args.env, **env_kwargs), args.env, env_kwargs)
     returns = [float(np.sum(t.rews)) for t in trajectories]
     print(f"saved {len(trajectories)} episodes ({sum(len(t.acts) for t in trajectories)} transitions) to {out}; "

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from slgail_paper.agents import load_agent
-from slgail_paper.evaluation import PROTOCOL, evaluate_tracking, geometric_floor
+from slgail_paper.evaluation import PROTOCOL, PROTOCOL_INITIAL_THETA, evaluate_tracking, geometric_floor
 from slgail_paper.tables import all_tables
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--envs", nargs="+", default=["DFENV", "DENV"], choices=["DFENV", "DENV"])
     parser.add_argument("--env-kwargs", type=json.loads, default=None,
-                        help="JSON env options the agents were trained with (e.g. '{\"observation_scale\": \"physical\"}')")
+                        help="JSON env options the agents were trained with (e.g. '{\"reward\": \"exp\"}')")
     parser.add_argument("--initial-theta", nargs=3, type=float, default=None, metavar=("TH1", "TH2", "TH3"),
                         help="start joint angles (rad) instead of SPEC's reading 0.3 0.3 0.8 of the paper's θ(0) "
                              "(a sign may have been lost in print; see benchmarks/initial_state_readings.py)")
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "agents": results,
             "geometric_floor": floor.as_dict(),
             "seeds": args.seeds,
-            "initial_theta": list(args.initial_theta or PROTOCOL["initial_theta"]),
+            "initial_theta": list(args.initial_theta or PROTOCOL_INITIAL_THETA),
             "command": " ".join(["python -m slgail_paper.evaluate", *(argv if argv is not None else sys.argv[1:])]),
             "python": platform.python_version(),
         }
