@@ -10,7 +10,7 @@ import torch as th
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.utils import get_schedule_fn, polyak_update, update_learning_rate
+from stable_baselines3.common.utils import FloatSchedule, polyak_update, update_learning_rate
 from stable_baselines3.sac import SAC
 
 from sb3_slgail.common.divergence import DivergenceGuardMixin
@@ -232,8 +232,8 @@ class RecurrentSAC(CheckedFilesMixin, DivergenceGuardMixin, SAC):
 
     def _setup_lr_schedule(self) -> None:
         super()._setup_lr_schedule()
-        self.qf_lr_schedule = get_schedule_fn(self.learning_rate if self.qf_learning_rate is None else self.qf_learning_rate)
-        self.ent_coef_lr_schedule = get_schedule_fn(
+        self.qf_lr_schedule = FloatSchedule(self.learning_rate if self.qf_learning_rate is None else self.qf_learning_rate)
+        self.ent_coef_lr_schedule = FloatSchedule(
             self.learning_rate if self.ent_coef_learning_rate is None else self.ent_coef_learning_rate
         )
 
