@@ -13,11 +13,20 @@ from phantom_omni.references import make_reference
 from phantom_omni.rewards import REWARD_FUNCTIONS
 
 
-def test_registered_without_import_in_a_fresh_interpreter():
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import gymnasium as gym; e = gym.make('phantom_omni:PhantomOmniTrackingDisturbed-v0')",
+        "import gymnasium as gym, phantom_omni; e = gym.make('PhantomOmniTrackingDisturbed-v0')",
+    ],
+    ids=["module-prefix", "import"],
+)
+def test_registered_in_a_fresh_interpreter(code):
+    """gymnasium 1.x has no plugin entry points: ``phantom_omni:`` in the id, or the import, registers."""
     import subprocess
     import sys
 
-    code = "import gymnasium as gym; e = gym.make('PhantomOmniTrackingDisturbed-v0'); print(e.unwrapped.disturbance_probability)"
+    code += "; print(e.unwrapped.disturbance_probability)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "0.2"
 

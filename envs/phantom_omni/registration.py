@@ -1,7 +1,6 @@
-"""Gymnasium registration of the Phantom Omni environments (the ``gymnasium.envs`` entry point).
+"""Gymnasium registration of the Phantom Omni environments (``import phantom_omni`` calls it).
 
-Kept free of module-level gymnasium imports: gymnasium calls :func:`register_envs` while it is itself
-being imported, and this module may be imported first (``import phantom_omni``).
+Kept free of module-level gymnasium imports, so importing the ids costs nothing.
 """
 
 DFENV_ID = "PhantomOmniTracking-v0"
