@@ -249,7 +249,8 @@ class ZooExperimentManager(ExperimentManager):
         """The checkpoint ``-i`` resumes (``None``: not resuming a checkpoint)."""
 
     def read_hyperparameters(self) -> Tuple[Dict[str, Any], Dict[str, Any]]:
-        hyperparams, saved_hyperparams = super().read_hyperparameters()
+        with _swapped(self, "env_kwargs", {}):  # rl_zoo3 >= 2.3 would replace the YAML's env_kwargs whole
+            hyperparams, saved_hyperparams = super().read_hyperparameters()
         self._check_hyperparameters(hyperparams)
         env_kwargs = {**(hyperparams.pop("env_kwargs", None) or {}), **self.env_kwargs}
         if self.eval_env_kwargs is self.env_kwargs:  # no --eval-env-kwargs: evaluate like training
