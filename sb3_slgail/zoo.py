@@ -48,7 +48,7 @@ import optuna
 import sqlalchemy.exc
 import yaml
 from rl_zoo3.exp_manager import ExperimentManager
-from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 from rl_zoo3.utils import ALGOS, get_class_by_name
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
@@ -195,7 +195,7 @@ SAMPLERS: Dict[str, Callable[..., Dict[str, Any]]] = {
 
 
 def register() -> None:
-    """Register our algorithms, their samplers and the Phantom Omni envs with rl_zoo3 (idempotent)."""
+    """Register our algorithms, their samplers (and trial converters) and the Phantom Omni envs with rl_zoo3 (idempotent)."""
     from phantom_omni.registration import register_envs
 
     register_envs()
@@ -204,6 +204,13 @@ def register() -> None:
             ALGOS[name] = algorithm_class(name)
     for name, sampler in SAMPLERS.items():
         HYPERPARAMS_SAMPLER.setdefault(name, sampler)
+        HYPERPARAMS_CONVERTER.setdefault(name, _trial_converter(sampler))
+
+
+def _trial_converter(sampler: Callable[..., Dict[str, Any]]) -> Callable[[Dict[str, Any]], Dict[str, Any]]:
+    """rl_zoo3's converter for ``train.py --trial-id``: a stored trial's params → constructor arguments,
+    by running ``sampler`` on an ``optuna.trial.FixedTrial`` of them."""
+    return lambda params: sampler(optuna.trial.FixedTrial(params), 0, 1, {})
 
 
 def default_config(algo: str, env_id: str, zoo_default: str) -> str:

@@ -217,3 +217,17 @@ def test_errors_name_the_culprit(zoo: Runs, name: str, expected: str) -> None:
     assert expected in result.stderr, result.stderr[-3000:]
     assert "Traceback" not in result.stderr
     assert not (zoo.tmp / "errors").exists()  # failed before the zoo made a run folder
+
+
+def test_a_stored_trial_converts_back_to_constructor_arguments() -> None:
+    """``train.py --trial-id N`` (rl_zoo3 >= 2.3) turns trial N's params into our constructor's arguments."""
+    import optuna
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER
+
+    from sb3_slgail.zoo import SAMPLERS, register
+
+    register()
+    for algo, sampler in SAMPLERS.items():
+        trial = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0)).ask()
+        sampled = sampler(trial, 3, 1, {})
+        assert HYPERPARAMS_CONVERTER[algo](trial.params) == sampled, algo
