@@ -8,7 +8,16 @@ from typing import Any, Sequence
 
 import numpy as np
 import torch as th
-from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
+
+try:
+    from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
+except ModuleNotFoundError as exc:  # pip cannot install imitation 1.0.1 with its stale pins beside SB3 2.9
+    if exc.name != "imitation":
+        raise
+    raise ModuleNotFoundError(
+        "sb3-slgail needs imitation 1.0.1, installed without its stale pins: pip install --no-deps imitation==1.0.1 "
+        "(README, 'Install as a library')", name="imitation"
+    ) from exc
 
 from sb3_slgail.common.divergence import DivergenceGuardMixin
 from sb3_slgail.files import CheckedFilesMixin
