@@ -12,7 +12,9 @@ with these extensions (rl_zoo3 2.2.1 lacks them):
   ``reward_net_kwargs`` strings into objects (as the zoo does for ``policy_kwargs``), and rejects an
   unknown hyperparameter or a missing demonstration folder by name before any env or model is built;
 * ``--optimize --storage URL`` first creates the Optuna tables (:func:`prepare_storage`), so workers
-  started together on a fresh database do not race on its schema;
+  started together on a fresh database do not race on its schema; on a database URL (not a ``.log``
+  journal) the study runs on :func:`sweep_storage`, with Optuna's heartbeat: the trial of a killed worker
+  is marked failed and retried by the others, and each trial records its ``worker`` (host:pid);
 * ``enjoy`` loads every off-policy algorithm with a one-slot replay buffer (rl_zoo3 does so only for
   its own names), and checks the model and ``vecnormalize.pkl`` files;
 * ``--save-freq`` checkpoints are written by :class:`~sb3_slgail.callbacks.AtomicCheckpointCallback`:
@@ -37,8 +39,10 @@ import argparse
 import difflib
 import inspect
 import os
+import socket
 import sys
 import time
+import warnings
 from collections import OrderedDict
 from contextlib import contextmanager
 from pathlib import Path
@@ -47,6 +51,7 @@ from typing import Any, Callable, Dict, Iterator, Optional, Sequence, Set, Tuple
 import optuna
 import sqlalchemy.exc
 import yaml
+import rl_zoo3.exp_manager
 from rl_zoo3.exp_manager import ExperimentManager
 from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 from rl_zoo3.utils import ALGOS, get_class_by_name
@@ -72,6 +77,7 @@ __all__ = [
     "prepare_storage",
     "register",
     "replay_free_algorithms",
+    "sweep_storage",
     "train",
     "enjoy",
     "sample_recurrent_sac_params",
@@ -90,6 +96,14 @@ ZOO_KEYS = frozenset(
 
 SCHEDULE_KEYS = ("qf_learning_rate", "ent_coef_learning_rate")
 """Our learning rates that take the zoo's schedule strings (``lin_3e-3``) besides numbers."""
+
+HEARTBEAT_SETTINGS = {
+    "SB3_SLGAIL_HEARTBEAT_INTERVAL": 60,
+    "SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD": 120,
+    "SB3_SLGAIL_TRIAL_RETRIES": 3,
+}
+"""Environment variables (and defaults) of :func:`sweep_storage`: seconds between a running trial's
+heartbeats, seconds without one after which the trial counts as dead, and how often a trial is retried."""
 
 
 class ZooConfigError(ValueError):
@@ -375,6 +389,20 @@ class ZooExperimentManager(ExperimentManager):
             load_replay_buffer(model, buffer, self.truncate_last_trajectory)  # type: ignore[arg-type]
         return model
 
+    # -------------------------------------------------------------------------------------- sweeps
+
+    def hyperparameters_optimization(self) -> None:
+        """rl_zoo3's, on :func:`sweep_storage` for a database URL (rl_zoo3 hands Optuna the bare URL)."""
+        if self.storage is None or self.storage.endswith(".log"):
+            return super().hyperparameters_optimization()
+        with _swapped(rl_zoo3.exp_manager, "optuna", _StudyOn(sweep_storage(self.storage))):
+            super().hyperparameters_optimization()
+
+    def objective(self, trial: optuna.Trial) -> float:
+        """rl_zoo3's, with the trial's ``worker`` (``host:pid``) recorded as a user attribute."""
+        trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
+        return super().objective(trial)
+
     def learn(self, model: BaseAlgorithm) -> None:
         """rl_zoo3's ``learn``; resuming a checkpoint, only the steps left, with the step counter continued."""
         if self.checkpoint is None:
@@ -465,6 +493,42 @@ def prepare_storage(url: str, attempts: int = 5) -> None:
             if attempt == attempts:
                 raise
             time.sleep(0.2 * attempt)
+
+
+def sweep_storage(url: str) -> optuna.storages.RDBStorage:
+    """The storage of a sweep on the database ``url``: Optuna's ``RDBStorage`` with its heartbeat.
+
+    Each running trial writes a heartbeat every ``SB3_SLGAIL_HEARTBEAT_INTERVAL`` seconds (default 60); a
+    trial without one for ``SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD`` seconds (default 120; its worker was killed)
+    is marked ``FAIL`` when a worker starts its next trial, and re-enqueued with the same parameters, up to
+    ``SB3_SLGAIL_TRIAL_RETRIES`` times (default 3; the retry's ``failed_trial`` system attribute names it).
+
+    :param url: Optuna RDB URL (``postgresql://user:password@host/db``, ``sqlite:///study.db``, ...)
+    """
+    settings = {name: int(os.environ.get(name, default)) for name, default in HEARTBEAT_SETTINGS.items()}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)  # heartbeat_interval is "experimental"
+        return optuna.storages.RDBStorage(
+            url,
+            heartbeat_interval=settings["SB3_SLGAIL_HEARTBEAT_INTERVAL"],
+            grace_period=settings["SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD"],
+            heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(
+                max_retry=settings["SB3_SLGAIL_TRIAL_RETRIES"]
+            ),
+        )
+
+
+class _StudyOn:
+    """Stands in for the ``optuna`` module in ``rl_zoo3.exp_manager``: its ``create_study`` uses ``storage``."""
+
+    def __init__(self, storage: optuna.storages.BaseStorage):
+        self._storage = storage
+
+    def create_study(self, *, storage: Any = None, **kwargs: Any) -> optuna.Study:
+        return optuna.create_study(storage=self._storage, **kwargs)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(optuna, name)
 
 
 def _check_trained_agent(argv: Sequence[str]) -> None:
