@@ -1,13 +1,12 @@
-"""Gymnasium registration of the Phantom Omni environments (the ``gymnasium.envs`` entry point).
+"""Gymnasium registration of the Phantom Omni environments (``import phantom_omni`` calls it).
 
 Both ids are registered with ``max_episode_steps=3000`` (30 s at dt = 0.01 s, Section 5), so
 ``gym.make`` wraps the env in gymnasium's ``TimeLimit``; ``gym.make(id, max_episode_steps=n)`` changes
-the limit. gymnasium 0.29 does not check that value itself, so each spec carries
-:func:`check_time_limit` as an additional wrapper step: it returns the env unchanged and raises
-``ValueError`` naming ``max_episode_steps`` unless the limit is a positive integer.
+the limit. Each spec carries :func:`check_time_limit` as an additional wrapper step: it returns the
+env unchanged and raises ``ValueError`` naming ``max_episode_steps`` unless the limit is a positive
+integer (one line, before any env is built).
 
-Kept free of module-level gymnasium imports: gymnasium calls :func:`register_envs` while it is itself
-being imported, and this module may be imported first (``import phantom_omni``).
+Kept free of module-level gymnasium imports, so importing the ids costs nothing.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
-from stable_baselines3.common.utils import get_schedule_fn, polyak_update, update_learning_rate
+from stable_baselines3.common.utils import FloatSchedule, polyak_update, update_learning_rate
 from stable_baselines3.sac import SAC
 from stable_baselines3.sac.policies import SACPolicy
 
@@ -143,8 +143,8 @@ class SACBase(SAC):
 
     def _setup_lr_schedule(self) -> None:
         super()._setup_lr_schedule()
-        self.qf_lr_schedule = get_schedule_fn(self.learning_rate if self.qf_learning_rate is None else self.qf_learning_rate)
-        self.ent_coef_lr_schedule = get_schedule_fn(
+        self.qf_lr_schedule = FloatSchedule(self.learning_rate if self.qf_learning_rate is None else self.qf_learning_rate)
+        self.ent_coef_lr_schedule = FloatSchedule(
             self.learning_rate if self.ent_coef_learning_rate is None else self.ent_coef_learning_rate
         )
 
