@@ -6,7 +6,8 @@ to ``HYPERPARAMS_SAMPLER`` (envs register through gymnasium's entry point). :fun
 hand over to ``rl_zoo3.train.train()`` / ``rl_zoo3.enjoy.enjoy()`` — same flags, same ``logs/`` layout —
 with these extensions (rl_zoo3 2.2.1 lacks them):
 
-* :class:`ZooExperimentManager` reads ``zoo_configs/<algo>.yml`` by default (``-conf`` overrides), takes
+* :class:`ZooExperimentManager` reads the package's ``zoo_configs/<algo>.yml`` (:data:`ZOO_CONFIGS`) by default
+  (``-conf PATH`` overrides), takes
   ``env_kwargs`` from the YAML entry (``--env-kwargs`` overrides single keys), turns ``lin_<x>`` strings
   of ``qf_learning_rate`` / ``ent_coef_learning_rate`` into schedules and ``reward_net_class`` /
   ``reward_net_kwargs`` strings into objects (as the zoo does for ``policy_kwargs``), and rejects an
@@ -45,6 +46,7 @@ import time
 import warnings
 from collections import OrderedDict
 from contextlib import contextmanager
+from importlib import resources
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterator, Optional, Sequence, Set, Tuple, Type
 
@@ -85,8 +87,9 @@ __all__ = [
     "sample_slgail_params",
 ]
 
-ZOO_CONFIGS = Path(__file__).resolve().parent.parent / "zoo_configs"
-"""Default config folder: ``zoo_configs/`` of the source checkout (the package is installed editable)."""
+ZOO_CONFIGS = Path(os.fspath(resources.files("sb3_slgail") / "zoo_configs"))
+"""Default config folder: ``sb3_slgail/zoo_configs/``, package data (``<algo>.yml``, ``general/sac.yml``). A path,
+because rl_zoo3 opens the config by file name: the package is installed as files (a wheel, editable or not)."""
 
 ZOO_KEYS = frozenset(
     {"n_timesteps", "n_envs", "normalize", "env_kwargs", "env_wrapper", "vec_env_wrapper", "frame_stack",
@@ -227,7 +230,7 @@ def _trial_converter(sampler: Callable[..., Dict[str, Any]]) -> Callable[[Dict[s
 
 
 def default_config(algo: str, env_id: str, zoo_default: str) -> str:
-    """``zoo_configs/<algo>.yml`` if it has an entry for ``env_id`` (or the zoo has no file for ``algo``),
+    """``ZOO_CONFIGS/<algo>.yml`` if it has an entry for ``env_id`` (or the zoo has no file for ``algo``),
     else rl_zoo3's own ``zoo_default``, so e.g. ``--algo sac --env HalfCheetah-v4`` keeps the zoo's values.
 
     :param algo: algorithm name

@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import pytest
+
 BLOCK_IMITATION = """
 import importlib.abc, sys
 class NoImitation(importlib.abc.MetaPathFinder):
@@ -24,3 +26,22 @@ def test_the_imitation_modules_we_use_import_on_this_stack():
     code = ("import imitation.rewards.reward_nets, imitation.data.rollout, imitation.data.serialize, "
             "imitation.data.types, imitation.data.wrappers")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_zoo_configs_are_package_data_and_the_default_config():
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    from pathlib import Path
+
+    import sb3_slgail
+    from sb3_slgail.zoo import ZOO_CONFIGS, default_config
+
+    assert ZOO_CONFIGS == Path(sb3_slgail.__file__).parent / "zoo_configs"
+    for algo in ("sac", "recurrent_sac", "sac_gail", "slgail"):
+        assert default_config(algo, "PhantomOmniTracking-v0", "zoo/x.yml") == str(ZOO_CONFIGS / f"{algo}.yml")
+    assert default_config("sac", "HalfCheetah-v4", __file__) == __file__  # the zoo's own entry for other envs
+    # every config file is named by the wheel's package-data globs
+    root = Path(__file__).resolve().parent.parent
+    globs = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["sb3_slgail"]
+    shipped = {p for g in globs for p in ZOO_CONFIGS.parent.glob(g)}
+    files = {p for p in ZOO_CONFIGS.rglob("*") if p.is_file() and "__pycache__" not in p.parts}
+    assert files and files == shipped, sorted(map(str, files ^ shipped))

@@ -219,12 +219,12 @@ def test_time_scaled_reference():
 
 
 def test_general_zoo_variant_trains_on_the_distribution():
-    from pathlib import Path
-
     import yaml
     from rl_zoo3.utils import get_wrapper_class
 
-    config = Path(__file__).resolve().parent.parent / "zoo_configs" / "general" / "sac.yml"
+    from sb3_slgail.zoo import ZOO_CONFIGS
+
+    config = ZOO_CONFIGS / "general" / "sac.yml"
     entries = yaml.safe_load(config.read_text())
     for env_id in (DFENV_ID, "PhantomOmniTrackingDisturbed-v0"):
         entry = entries[env_id]

@@ -126,8 +126,10 @@ def test_wrappers_recreate_from_the_spec():
 def test_zoo_configs_use_the_wrapper_not_env_kwargs():
     from rl_zoo3.utils import get_wrapper_class
 
+    from sb3_slgail.zoo import ZOO_CONFIGS
+
     removed = {"initial_noise", "start_near_reference", "random_reference_phase", "protocol_start_probability", "initial_theta"}
-    for path in sorted((ROOT / "zoo_configs").glob("*.yml")):
+    for path in sorted(ZOO_CONFIGS.glob("*.yml")):
         entry = yaml.safe_load(path.read_text())["PhantomOmniTracking-v0"]
         assert not removed & set(entry.get("env_kwargs", {})), path
         env = get_wrapper_class(entry)(gym.make(DFENV_ID, **entry["env_kwargs"]))

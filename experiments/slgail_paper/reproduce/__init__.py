@@ -4,7 +4,7 @@
     python -m slgail_paper.reproduce --train --budget default --jobs 2 # retrain everything (about an hour)
     python -m slgail_paper.reproduce --train --budget paper --seeds 3  # the paper's episode counts
 
-Stages (``--train``): SAC and SAC-LSTM through the zoo (``zoo_configs/``) → demonstrations from each
+Stages (``--train``): SAC and SAC-LSTM through the zoo (``sb3_slgail/zoo_configs/``) → demonstrations from each
 seed's SAC-LSTM → SAC-GAIL and SL-GAIL on them → every agent and the computed-torque yardstick
 evaluated on the paper's protocol in DFENV and DENV → ``results.json``, ``report.md`` (Tables 2–4 with
 the paper's numbers, verdicts on its claims), figures (Figs 5–9) and a Rerun recording, in one run

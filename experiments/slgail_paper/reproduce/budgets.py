@@ -2,7 +2,7 @@
 
 * ``smoke`` — every stage for a few hundred steps on tiny nets and 100-step episodes; checks the
   pipeline end to end in a few minutes (the test suite runs it); its numbers mean nothing.
-* ``default`` — the recipe's settings (``zoo_configs/``) with step counts that fit about an hour on a
+* ``default`` — the recipe's settings (``sb3_slgail/zoo_configs/``) with step counts that fit about an hour on a
   2-core machine with ``--jobs 2`` (one seed).
 * ``paper`` — the paper's episode counts (Fig. 5: 100 episodes of 3000 steps for every algorithm).
 """

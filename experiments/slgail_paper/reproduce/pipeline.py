@@ -1,7 +1,7 @@
 """The training stages of the reproduce pipeline, run through the zoo, resumable, with progress.
 
 Per seed: SAC and SAC-LSTM (``recurrent_sac``) are trained with the zoo's ``train`` and the
-``zoo_configs/`` entries; demonstrations are collected from that seed's SAC-LSTM (the paper's
+``sb3_slgail/zoo_configs/`` entries; demonstrations are collected from that seed's SAC-LSTM (the paper's
 expert); SAC-GAIL and SL-GAIL are trained on them. Every training is its own process
 (``OMP_NUM_THREADS=1``), up to ``jobs`` at once, its output in ``logs/<stage>.log``. A stage whose result
 exists is skipped; an interrupted training resumes from its newest atomic checkpoint (the zoo's

@@ -5,9 +5,9 @@
 # reference seeds and starts of phantom_omni.tasks are never drawn. The observation is the paper's
 # (Eq. 20), so the trained policy runs on any task.
 #
-#   python train.py --algo sac --env PhantomOmniTracking-v0 -conf zoo_configs/general/sac.yml
+#   python train.py --algo sac --env PhantomOmniTracking-v0 -conf sb3_slgail/zoo_configs/general/sac.yml
 #
-# Learning settings as zoo_configs/sac.yml (the paper's Table A2, VecNormalize on observations, gamma 0.98);
+# Learning settings as ../sac.yml (the paper's Table A2, VecNormalize on observations, gamma 0.98);
 # the reward is the dense negative_distance because most episodes start far from the reference.
 # Not tuned yet: no measured result comes with this variant.
 PhantomOmniTracking-v0: &phantom
