@@ -98,10 +98,15 @@ def test_a_second_run_skips_finished_stages_and_shipped_mode_reads_the_zoo_layou
     assert result.returncode == 0, result.stderr[-3000:]
     tables = json.loads((tmp_path / "shipped" / "results.json").read_text())["tables"]
     assert set(tables) == {"SAC", "SL-GAIL", LABELS["computed_torque"]}
-    empty = reproduce("--agents", str(tmp_path / "nothing"), "--eval-seeds", "0", "--output", str(tmp_path / "x"),
-                      "--no-rerun", cwd=tmp_path)
-    assert empty.returncode == 0 and "no shipped agents under" in empty.stderr
-    assert set(json.loads((tmp_path / "x" / "results.json").read_text())["tables"]) == {LABELS["computed_torque"]}
+    assert result.stdout.splitlines()[-1].startswith("[reproduce] report: ") and "'tables'" not in result.stderr
+
+
+def test_shipped_mode_without_agents_says_where_they_are_expected_and_fails(tmp_path: Path) -> None:
+    empty = reproduce("--eval-seeds", "0", "--output", str(tmp_path / "x"), "--no-rerun", cwd=tmp_path, timeout=120)
+    assert empty.returncode == 1 and not (tmp_path / "x").exists()
+    message = empty.stderr.strip().splitlines()
+    assert len(message) == 1 and message[0].startswith("error: no shipped agents under ")
+    assert str(tmp_path / "trained-agents") in message[0] and "--agents PATH" in message[0]
 
 
 def test_budgets_cover_every_algorithm_and_the_paper_counts_episodes() -> None:

@@ -17,8 +17,9 @@ from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
 from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
 from slgail_paper.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
 
-REPO = Path(__file__).resolve().parents[2]
-SHIPPED = REPO / "trained-agents"
+SHIPPED = Path("trained-agents")
+"""Where the shipped agents are looked for by default: ``trained-agents/`` of the current folder (the repository
+root, as ``make reproduce`` runs it). The wheel does not carry them (23 MB); ``--agents PATH`` names another."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -30,7 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seeds", type=int, default=1, help="training seeds 0..N-1 (--train)")
     parser.add_argument("--jobs", type=int, default=2, help="trainings run at once (one core each)")
     parser.add_argument("--algorithms", nargs="+", choices=ALGORITHMS, default=list(ALGORITHMS))
-    parser.add_argument("--agents", type=Path, default=SHIPPED, help="folder of shipped agents (zoo layout)")
+    parser.add_argument("--agents", type=Path, default=SHIPPED, help="folder of shipped agents in the zoo layout "
+                        "(default: ./trained-agents, the repository's; the installed package does not include them)")
     parser.add_argument("--eval-seeds", type=int, nargs="+", default=None,
                         help="seeds of the protocol evaluation (default: the budget's; 0 1 2 for shipped agents)")
     parser.add_argument("--output", "-o", type=Path, default=None,
@@ -39,7 +41,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> dict[str, Any]:
+def main(argv: list[str] | None = None) -> None:
+    """The ``sb3-slgail-reproduce`` / ``python -m slgail_paper.reproduce`` command: :func:`run`, whose summary
+    (verdicts, the report's path) is printed; returns nothing, so the console script exits with status 0."""
+    run(argv)
+
+
+def run(argv: list[str] | None = None) -> dict[str, Any]:
+    """Run the command line ``argv`` (default: ``sys.argv[1:]``); the results written to ``results.json``.
+
+    :raises SystemExit: with a one-line message on a bad option, a failed stage or, evaluating shipped agents,
+        none under ``--agents``
+    """
     args = build_parser().parse_args(argv)
     import torch
 
@@ -66,9 +79,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     else:
         agents = shipped_agents(args.agents, args.algorithms)
         if not agents:
-            print(f"[reproduce] warning: no shipped agents under {args.agents} (expected "
-                  f"<algo>/PhantomOmniTracking-v0_<n>/); the report holds the computed-torque yardstick only — "
-                  f"train the agents with --train", file=sys.stderr, flush=True)
+            sys.exit(f"error: no shipped agents under {args.agents.resolve()} (expected <algo>/PhantomOmniTracking-v0_<n>/"
+                     f"PhantomOmniTracking-v0.zip); they are in the repository's trained-agents/, not in the installed "
+                     f"package: run from the repository root, pass --agents PATH, or train them with --train")
         seeds = sorted({a.seed for a in agents})
         eval_seeds = args.eval_seeds or [0, 1, 2]
         print(f"[reproduce] evaluating {len(agents)} shipped agents from {args.agents}; run folder {out}", flush=True)
@@ -82,4 +95,5 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     print(f"[reproduce] done in {time.time() - started:.0f} s; verdicts:", flush=True)
     for text in results["verdicts"].values():
         print("  " + text, flush=True)
+    print(f"[reproduce] report: {out / 'report.md'} (results.json beside it)", flush=True)
     return results
