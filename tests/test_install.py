@@ -45,3 +45,27 @@ def test_zoo_configs_are_package_data_and_the_default_config():
     shipped = {p for g in globs for p in ZOO_CONFIGS.parent.glob(g)}
     files = {p for p in ZOO_CONFIGS.rglob("*") if p.is_file() and "__pycache__" not in p.parts}
     assert files and files == shipped, sorted(map(str, files ^ shipped))
+
+
+def test_the_build_backend_copies_every_package_and_the_readme():
+    """``build_backend/out_of_tree.py`` builds from a copy of its ``SOURCES``: a package left out would be
+    missing from the wheel (the wheel smoke in ``.ci/wheel_smoke.sh`` builds and runs the real thing)."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    from pathlib import Path
+
+    from setuptools import find_namespace_packages
+
+    root = Path(__file__).resolve().parent.parent
+    sys.path.insert(0, str(root / "build_backend"))
+    try:
+        import out_of_tree
+    finally:
+        sys.path.remove(str(root / "build_backend"))
+    project = tomllib.loads((root / "pyproject.toml").read_text())
+    find = project["tool"]["setuptools"]["packages"]["find"]
+    sources = {Path(s) for s in out_of_tree.SOURCES}
+    tops = {Path(where) / package.split(".")[0]
+            for where in find["where"] for package in find_namespace_packages(str(root / where), include=find["include"])}
+    assert tops and tops <= sources, tops - sources
+    assert {Path(project["project"]["readme"]), Path("pyproject.toml"), Path("MANIFEST.in")} <= sources
+    assert project["build-system"]["build-backend"] == "out_of_tree" and project["build-system"]["backend-path"] == ["build_backend"]
