@@ -64,8 +64,9 @@ def test_the_build_backend_copies_every_package_and_the_readme():
     project = tomllib.loads((root / "pyproject.toml").read_text())
     find = project["tool"]["setuptools"]["packages"]["find"]
     sources = {Path(s) for s in out_of_tree.SOURCES}
-    tops = {Path(where) / package.split(".")[0]
-            for where in find["where"] for package in find_namespace_packages(str(root / where), include=find["include"])}
+    tops = {Path(where) / package.split(".")[0] for where in find["where"]
+            for package in find_namespace_packages(str(root / where), include=find["include"])}
     assert tops and tops <= sources, tops - sources
     assert {Path(project["project"]["readme"]), Path("pyproject.toml"), Path("MANIFEST.in")} <= sources
-    assert project["build-system"]["build-backend"] == "out_of_tree" and project["build-system"]["backend-path"] == ["build_backend"]
+    build = project["build-system"]
+    assert build["build-backend"] == "out_of_tree" and build["backend-path"] == ["build_backend"]

@@ -79,9 +79,10 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
     else:
         agents = shipped_agents(args.agents, args.algorithms)
         if not agents:
-            sys.exit(f"error: no shipped agents under {args.agents.resolve()} (expected <algo>/PhantomOmniTracking-v0_<n>/"
-                     f"PhantomOmniTracking-v0.zip); they are in the repository's trained-agents/, not in the installed "
-                     f"package: run from the repository root, pass --agents PATH, or train them with --train")
+            sys.exit(f"error: no shipped agents under {args.agents.resolve()} (expected <algo>/"
+                     f"PhantomOmniTracking-v0_<n>/PhantomOmniTracking-v0.zip); they are in the repository's "
+                     f"trained-agents/, not in the installed package: run from the repository root, pass --agents "
+                     f"PATH, or train them with --train")
         seeds = sorted({a.seed for a in agents})
         eval_seeds = args.eval_seeds or [0, 1, 2]
         print(f"[reproduce] evaluating {len(agents)} shipped agents from {args.agents}; run folder {out}", flush=True)
