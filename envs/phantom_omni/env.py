@@ -92,7 +92,7 @@ class PhantomOmniTrackingEnv(gym.Env):
 
     integrated with RK4 (``substeps`` per control period ``dt``) under a zero-order-hold torque τ
     saturated to ``[−torque_limit, torque_limit]``. The joint stops clip θ to ``joint_limits`` and zero
-    the velocity driving into a stop; |θ̇| is capped at ``max_joint_velocity``. The tip ``x = FK(θ)``
+    the velocity driving into a stop; \|θ̇\| is capped at ``max_joint_velocity``. The tip ``x = FK(θ)``
     (Eq. 4) must follow the reference ``x_d(t)``, by default the paper's curve (Eq. 25)::
 
         x_d(t) = [0.1 sin t + 0.12,  0.1 cos t + 0.12,  0.1 sin t]   (m)
@@ -106,7 +106,7 @@ class PhantomOmniTrackingEnv(gym.Env):
     ``ValueError``.
 
     ## Observation space
-    ``Box(-inf, inf, (24,), float32)``, the state of Eq. 20 in physical units:
+    ``Box(-inf, inf, (24,), float32)``, the state of Eq. 20 in physical units::
 
     | index | group | meaning                       | unit  |
     |-------|-------|-------------------------------|-------|
@@ -131,7 +131,7 @@ class PhantomOmniTrackingEnv(gym.Env):
     ## Starting state
     By default the paper's protocol (Section 5): ``θ(0) = (0.3, 0.3, 0.8)`` rad, ``θ̇(0) = 0``, and the
     reference entered at ``t0 = 0``. ``reset(options=...)`` changes one episode (keys not given take these
-    defaults; unknown keys raise ``ValueError``):
+    defaults; unknown keys raise ``ValueError``)::
 
     | key                       | value                   | effect                                              |
     |---------------------------|-------------------------|-----------------------------------------------------|
@@ -163,6 +163,7 @@ class PhantomOmniTrackingEnv(gym.Env):
     (shoulder, elbow, tip; (3, 3), m, for drawing the arm), ``time`` (s since the episode start).
 
     ## Arguments
+
     :param reference: the default reference: a name (``"paper"``, ``"figure_eight"``, ``"random"``) or a
         :class:`~phantom_omni.references.Reference`
     :param reference_kwargs: keyword arguments of the named reference

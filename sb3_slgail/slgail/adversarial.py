@@ -107,8 +107,8 @@ class AdversarialReward:
 
     @th.no_grad()
     def rewards(self, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor, dones: th.Tensor) -> th.Tensor:
-        """Surrogate rewards of a batch with any leading shape: actions (*lead, action_dim), observations
-        (*lead, *observation_shape) → rewards (*lead)."""
+        """Surrogate rewards of a batch with any leading shape: actions ``(*lead, action_dim)``, observations
+        ``(*lead, *observation_shape)`` → rewards ``(*lead)``."""
         lead = acts.shape[:-1]
         n = math.prod(lead)
         flat = self.logits(obs.reshape(n, *obs.shape[len(lead):]), acts.reshape(n, acts.shape[-1]),
