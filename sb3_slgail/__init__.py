@@ -3,6 +3,6 @@
 from sb3_slgail.recurrent_sac import RecurrentSAC
 from sb3_slgail.slgail import SACGAIL, SLGAIL
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = ["RecurrentSAC", "SACGAIL", "SLGAIL", "__version__"]
