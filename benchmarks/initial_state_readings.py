@@ -37,7 +37,7 @@ from slgail_paper.evaluation import make_protocol_env, rollout  # noqa: E402
 from slgail_paper.paper import PAPER_RESULTS  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
-SHIPPED = ("sac:trained-agents/sac/PhantomOmniTracking-v0_2", "recurrent_sac:trained-agents/recurrent_sac/PhantomOmniTracking-v0_1",
+SHIPPED = ("sac:trained-agents/sac/PhantomOmniTracking-v0_2", "recurrent_sac:trained-agents/recurrent_sac/PhantomOmniTracking-v0_2",
            "slgail:trained-agents/slgail/PhantomOmniTracking-v0_3")
 PRINTED = np.array([0.3, 0.3, 0.8])
 

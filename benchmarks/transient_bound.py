@@ -43,7 +43,7 @@ from slgail_paper.evaluation import geometric_floor, make_protocol_env, rollout 
 from slgail_paper.paper import PAPER_RESULTS  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
-SHIPPED = ("sac:trained-agents/sac/PhantomOmniTracking-v0_2", "recurrent_sac:trained-agents/recurrent_sac/PhantomOmniTracking-v0_1")
+SHIPPED = ("sac:trained-agents/sac/PhantomOmniTracking-v0_2", "recurrent_sac:trained-agents/recurrent_sac/PhantomOmniTracking-v0_2")
 TORQUE = 5.0
 
 

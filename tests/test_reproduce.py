@@ -233,3 +233,46 @@ def test_an_interrupted_stage_resumes_from_its_checkpoint(tmp_path: Path) -> Non
     curve = read_curve(stage.work_folder)
     assert curve is not None and curve.timesteps[0] == 100 and curve.timesteps[-1] == 600
     assert np.all(np.diff(curve.timesteps) > 0)
+
+
+def _fake_run(root: Path, algo: str, n: int, seed: int, env_kwargs: dict, steps: int = 1000) -> Path:
+    """A zoo run folder with what shipped_agents reads: the zip's presence, config.yml, args.yml."""
+    import yaml
+    from collections import OrderedDict
+
+    run = root / algo / f"{ENV_ID}_{n}"
+    (run / ENV_ID).mkdir(parents=True)
+    (run / f"{ENV_ID}.zip").write_bytes(b"")
+    config = OrderedDict([("gamma", 0.98), ("env_kwargs", env_kwargs), ("n_timesteps", 300000.0)])
+    (run / ENV_ID / "config.yml").write_text(yaml.dump(config))
+    (run / ENV_ID / "args.yml").write_text(yaml.dump(OrderedDict([("seed", seed), ("n_timesteps", steps)])))
+    return run
+
+
+def test_shipped_agents_pool_only_true_seeds_of_one_configuration(tmp_path: Path) -> None:
+    from slgail_paper.reproduce.report import shipped_agents
+
+    same = tmp_path / "same"
+    _fake_run(same, "sac", 1, seed=3, env_kwargs={"reward": "exp"})
+    _fake_run(same, "sac", 2, seed=4, env_kwargs={"reward": "exp"})
+    agents = shipped_agents(same, ["sac"])
+    assert [(a.algo, a.seed, a.folder.name) for a in agents] == [("sac", 3, f"{ENV_ID}_1"), ("sac", 4, f"{ENV_ID}_2")]
+
+    mixed = tmp_path / "mixed"  # the old trained-agents/recurrent_sac/_1 and _2: another start mix
+    _fake_run(mixed, "recurrent_sac", 1, seed=0, env_kwargs={"reward": "negative_distance"})
+    _fake_run(mixed, "recurrent_sac", 2, seed=0, env_kwargs={"reward": "negative_distance",
+                                                             "protocol_start_probability": 0.25})
+    with pytest.raises(ValueError, match="two configurations of recurrent_sac.*differ in env_kwargs"):
+        shipped_agents(mixed, ["recurrent_sac"])
+
+    longer = tmp_path / "longer"  # same config.yml (the zoo writes the YAML's n_timesteps), other -n
+    _fake_run(longer, "sac", 1, seed=0, env_kwargs={}, steps=20000)
+    _fake_run(longer, "sac", 2, seed=1, env_kwargs={}, steps=60000)
+    with pytest.raises(ValueError, match="differ in trained n_timesteps"):
+        shipped_agents(longer, ["sac"])
+
+    twice = tmp_path / "twice"
+    _fake_run(twice, "sac", 1, seed=0, env_kwargs={})
+    _fake_run(twice, "sac", 2, seed=0, env_kwargs={})
+    with pytest.raises(ValueError, match="share a training seed"):
+        shipped_agents(twice, ["sac"])

@@ -23,7 +23,7 @@ from phantom_omni.controllers import ComputedTorqueController
 from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
 from sb3_slgail.registry import algorithm_class
 
-__all__ = ["LoadedAgent", "load_agent", "zoo_env_kwargs"]
+__all__ = ["LoadedAgent", "load_agent", "read_zoo_yaml", "zoo_env_kwargs"]
 
 @dataclass
 class LoadedAgent:
@@ -80,8 +80,11 @@ def _check_vecnormalize(path: Path, model: Any) -> None:
         )
 
 
-def zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
-    """``env_kwargs`` from an rl-zoo ``config.yml``, read without executing any YAML python tag."""
+def read_zoo_yaml(path: Path) -> dict[str, Any]:
+    """An rl-zoo ``config.yml`` or ``args.yml`` as a plain mapping, read without executing any YAML python tag.
+
+    :raises ValueError: the file cannot be parsed
+    """
     import yaml
 
     class _ZooLoader(yaml.SafeLoader):
@@ -93,11 +96,15 @@ def zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
 
     _ZooLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict)
     try:
-        entries = yaml.load(config_path.read_text(), Loader=_ZooLoader)  # noqa: S506 - safe subclass
+        entries = yaml.load(Path(path).read_text(), Loader=_ZooLoader)  # noqa: S506 - safe subclass
     except yaml.YAMLError as exc:
-        raise ValueError(f"cannot parse zoo config {config_path}: {exc}") from exc
-    entries = dict(entries) if isinstance(entries, list) else (entries or {})
-    env_kwargs = entries.get("env_kwargs") or {}
+        raise ValueError(f"cannot parse zoo config {path}: {exc}") from exc
+    return dict(entries) if isinstance(entries, list) else dict(entries or {})
+
+
+def zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
+    """``env_kwargs`` from an rl-zoo ``config.yml``, read without executing any YAML python tag."""
+    env_kwargs = read_zoo_yaml(config_path).get("env_kwargs") or {}
     if not isinstance(env_kwargs, dict):
         raise ValueError(f"env_kwargs in {config_path} must be a mapping, got {type(env_kwargs).__name__}")
     return env_kwargs

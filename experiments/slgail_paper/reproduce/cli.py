@@ -77,7 +77,10 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
             sys.exit(f"error: {exc}")
         agents = pipeline_agents(out, seeds, args.algorithms)
     else:
-        agents = shipped_agents(args.agents, args.algorithms)
+        try:
+            agents = shipped_agents(args.agents, args.algorithms)
+        except ValueError as exc:
+            sys.exit(f"error: {exc}")
         if not agents:
             sys.exit(f"error: no shipped agents under {args.agents.resolve()} (expected <algo>/"
                      f"PhantomOmniTracking-v0_<n>/PhantomOmniTracking-v0.zip); they are in the repository's "

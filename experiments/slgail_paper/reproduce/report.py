@@ -18,7 +18,7 @@ import numpy as np
 
 from sb3_slgail import rerun_logging
 from slgail_paper import plots
-from slgail_paper.agents import load_agent
+from slgail_paper.agents import load_agent, read_zoo_yaml
 from slgail_paper.evaluation import ENVIRONMENTS, geometric_floor, rollout, summarise_rollout
 from slgail_paper.paper import PAPER_RESULTS
 from slgail_paper.reproduce.analysis import Curve, aggregate_seeds, read_curve, training_summary, verdicts
@@ -26,7 +26,11 @@ from slgail_paper.reproduce.budgets import ALGORITHMS, LABELS, Budget
 from slgail_paper.reproduce.pipeline import ENV_ID, run_folder
 from slgail_paper.tables import all_tables
 
-__all__ = ["AgentRun", "pipeline_agents", "shipped_agents", "evaluate_agents", "write_report", "FILES"]
+__all__ = ["AgentRun", "pipeline_agents", "shipped_agents", "run_configuration", "shown_path", "evaluate_agents",
+           "write_report", "FILES"]
+
+REPO = Path(__file__).resolve().parents[3]
+"""The checkout (``experiments/slgail_paper/reproduce/report.py``); agent folders inside it are reported relative to it."""
 
 FILES = ("results.json", "report.md", "fig5_learning_curves.png", "fig6_tracking_dfenv.png",
          "fig7_9_dfenv_vs_denv.png", "replay.rrd")
@@ -50,18 +54,66 @@ class AgentRun:
         return f"{self.algo}:{self.folder}"
 
 
+def shown_path(path: Path) -> str:
+    """``path`` relative to the checkout when it lies inside it (so a committed report names no machine's folders)."""
+    try:
+        return str(Path(path).resolve().relative_to(REPO))
+    except ValueError:
+        return str(path)
+
+
 def pipeline_agents(root: Path, seeds: Sequence[int], algorithms: Sequence[str] = ALGORITHMS) -> list[AgentRun]:
     """The agents a pipeline run trained (every stage must be done)."""
     return [AgentRun(a, s, run_folder(root, a, s)) for a in algorithms for s in seeds]
 
 
+def _zoo_yaml(path: Path) -> dict[str, Any]:
+    return read_zoo_yaml(path) if path.exists() else {}
+
+
+def run_configuration(run: Path) -> dict[str, Any]:
+    """What makes two zoo runs the same configuration: every ``config.yml`` entry and ``args.yml``'s step count.
+
+    ``config.yml`` holds the hyperparameters and env options (but the zoo writes the YAML's
+    ``n_timesteps`` there, not ``-n``), ``args.yml`` the ``-n`` the run was trained with.
+    """
+    config = _zoo_yaml(run / ENV_ID / "config.yml")
+    args = _zoo_yaml(run / ENV_ID / "args.yml")
+    config.pop("n_timesteps", None)
+    return {**config, "trained n_timesteps": args.get("n_timesteps")}
+
+
+def _training_seed(run: Path) -> int:
+    """The run's training seed (``args.yml``), or the folder number ``n`` of ``<env>_<n>`` if it has none."""
+    seed = _zoo_yaml(run / ENV_ID / "args.yml").get("seed")
+    return int(seed) if isinstance(seed, int) else int(run.name.rsplit("_", 1)[-1])
+
+
 def shipped_agents(folder: Path, algorithms: Sequence[str] = ALGORITHMS) -> list[AgentRun]:
-    """Agents in the zoo layout under ``folder`` (``<algo>/<env>_<n>/<env>.zip``), seed = n."""
+    """Agents in the zoo layout under ``folder`` (``<algo>/<env>_<n>/<env>.zip``), seed from each ``args.yml``.
+
+    Several runs of one algorithm are pooled as training seeds only if they are true seeds of one
+    configuration: the same :func:`run_configuration` and different seeds.
+
+    :raises ValueError: runs of one algorithm with different configurations (the differing keys are
+        named) or the same seed
+    """
     found = []
     for algo in algorithms:
-        for run in sorted((folder / algo).glob(f"{ENV_ID}_*")):
-            if (run / f"{ENV_ID}.zip").exists() and run.name.rsplit("_", 1)[-1].isdigit():
-                found.append(AgentRun(algo, int(run.name.rsplit("_", 1)[-1]), run))
+        runs = [run for run in sorted((folder / algo).glob(f"{ENV_ID}_*"))
+                if (run / f"{ENV_ID}.zip").exists() and run.name.rsplit("_", 1)[-1].isdigit()]
+        configs = {run: run_configuration(run) for run in runs}
+        for run in runs[1:]:
+            first, other = configs[runs[0]], configs[run]
+            differing = sorted(k for k in set(first) | set(other) if first.get(k) != other.get(k))
+            if differing:
+                raise ValueError(f"{runs[0]} and {run} are two configurations of {algo}, not two training seeds "
+                                 f"(they differ in {', '.join(differing)}); ship one agent per configuration")
+        seeds = [_training_seed(run) for run in runs]
+        if len(set(seeds)) != len(seeds):
+            raise ValueError(f"the runs of {algo} under {folder / algo} share a training seed ({seeds}): "
+                             "they are not independent seeds")
+        found += [AgentRun(algo, seed, run) for seed, run in zip(seeds, runs)]
     return found
 
 
@@ -79,7 +131,7 @@ def evaluate_agents(agents: Sequence[AgentRun], eval_seeds: Sequence[int], echo:
     """Evaluate every agent and the computed-torque yardstick in DFENV and DENV (paper protocol)."""
 
     ev = Evaluation()
-    jobs = [(a.label, a.spec, str(a.folder)) for a in agents] + [(LABELS["computed_torque"], "computed_torque", "computed_torque")]
+    jobs = [(a.label, a.spec, shown_path(a.folder)) for a in agents] + [(LABELS["computed_torque"], "computed_torque", "computed_torque")]
     for label, spec, source in jobs:
         loaded = load_agent(spec, label=label, env_id=ENV_ID)
         entry = {}
@@ -164,6 +216,7 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
     """Write results.json, report.md, the figures and the Rerun recording to ``out``; return the results."""
 
     out.mkdir(parents=True, exist_ok=True)
+    seed_of = {shown_path(agent.folder): agent.seed for agent in agents}
     curves: dict[str, list[Curve]] = {}
     for agent in agents:
         curve = read_curve(agent.folder)
@@ -192,6 +245,7 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
                                                "eval_freq": budget.eval_freq, "demo_episodes": budget.demo_episodes},
         "training_seeds": list(seeds), "evaluation_seeds": list(eval_seeds),
         "agents": {label: evaluation.sources[label] for label in evaluation.sources},
+        "agent_training_seeds": {label: [seed_of.get(s) for s in sources] for label, sources in evaluation.sources.items()},
         "tables": evaluation.cells,
         "per_agent": evaluation.per_agent,
         "geometric_floor": floor.as_dict(),
@@ -214,13 +268,15 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         "",
         f"Made by `{command}` at {results['written']}, commit {results['git']['commit']}"
         f"{' (uncommitted changes)' if results['git']['dirty'] else ''}.",
-        f"Training seeds: {list(seeds)}; evaluation seeds: {list(eval_seeds)}. Evaluation: deterministic policy, "
+        ("Training seeds: one per agent, listed under Agents" if budget is None else f"Training seeds: {list(seeds)}")
+        + f"; evaluation seeds: {list(eval_seeds)}. Evaluation: deterministic policy, "
         "the paper's protocol (fixed start θ(0) = (0.3, 0.3, 0.8), paper reference, 3000 steps), DFENV and DENV.",
         spread_note,
         "",
         "## Agents",
         "",
-        *[f"- {label}: " + ", ".join(f"`{s}`" for s in sources) for label, sources in evaluation.sources.items()],
+        *[f"- {label}: " + ", ".join(f"`{s}`" + (f" (training seed {seed_of[s]})" if s in seed_of else "") for s in sources)
+          for label, sources in evaluation.sources.items()],
         "",
         all_tables(evaluation.cells, floor, spread="ci95"),
         "## Ours against the paper's SL-GAIL column (✓: ours is lower, i.e. better)",
