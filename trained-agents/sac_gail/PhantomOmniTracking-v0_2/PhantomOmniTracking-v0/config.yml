@@ -4,7 +4,7 @@
   - - buffer_size
     - 1000000
   - - demonstrations
-    - /work/runs/reproduce-default/demos/seed0
+    - trained-agents/slgail/PhantomOmniTracking-v0_3/demonstrations
   - - disc_batch_size
     - 256
   - - disc_learning_rate
@@ -16,11 +16,14 @@
   - - env_kwargs
     - initial_noise: 0.05
       max_episode_steps: 500
+      protocol_start_probability: 0.25
       random_reference_phase: true
       reward: negative_distance
       start_near_reference: true
   - - gamma
     - 0.98
+  - - gradient_penalty
+    - 10.0
   - - gradient_steps
     - 1
   - - learning_rate

@@ -10,6 +10,7 @@
   - - env_kwargs
     - initial_noise: 0.05
       max_episode_steps: 500
+      protocol_start_probability: 0.25
       random_reference_phase: true
       reward: negative_distance
       start_near_reference: true
@@ -18,13 +19,13 @@
   - - eval_episodes
     - 2
   - - eval_freq
-    - 2000
+    - 3000
   - - gym_packages
     - []
   - - hyperparams
-    - demonstrations: /work/runs/reproduce-default/demos/seed0
+    - demonstrations: trained-agents/slgail/PhantomOmniTracking-v0_3/demonstrations
   - - log_folder
-    - /work/runs/reproduce-default/runs/seed0
+    - logs
   - - log_interval
     - -1
   - - max_total_trials
@@ -38,7 +39,7 @@
   - - n_startup_trials
     - 10
   - - n_timesteps
-    - 20000
+    - 60000
   - - n_trials
     - 500
   - - no_optim_plots
@@ -56,7 +57,7 @@
   - - sampler
     - tpe
   - - save_freq
-    - -1
+    - 10000
   - - save_replay_buffer
     - false
   - - seed
