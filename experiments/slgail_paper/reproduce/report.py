@@ -215,6 +215,9 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
                  echo: Callable[[str], None] = print) -> dict[str, Any]:
     """Write results.json, report.md, the figures and the Rerun recording to ``out``; return the results."""
 
+    # The tree's state before this function writes anything: the run folder may hold tracked files (the
+    # committed benchmarks/results/shipped/), which the figures below overwrite.
+    git = _git_commit()
     out.mkdir(parents=True, exist_ok=True)
     seed_of = {shown_path(agent.folder): agent.seed for agent in agents}
     curves: dict[str, list[Curve]] = {}
@@ -254,7 +257,7 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         "verdicts": claims,
         "stage_wall_times_s": dict(stage_walls or {}),
         "versions": _versions(),
-        "git": _git_commit(),
+        "git": git,
         "command": command,
         "written": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
     }
