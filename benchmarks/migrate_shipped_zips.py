@@ -123,18 +123,22 @@ def _same_tree(a: Any, b: Any, where: str) -> list[str]:
     return [] if a == b else [f"{where}: {a!r} != {b!r}"]
 
 
-def _check_added(values: dict[str, Any], added: list[str]) -> list[str]:
-    """Entries the current class sets that the old zip lacks must be its defaults (no behaviour change).
+ADDED_DEFAULTS: dict[str, Any] = {"qf_learning_rate": None, "ent_coef_learning_rate": None, "n_steps": 1}
+"""Entries newer code sets that older zips lack, at the values that keep the old behaviour: SACBase's learning
+rate per optimiser (``None``: ``learning_rate``; the old SAC-GAIL used SB3's one learning rate for all) and
+SB3 2.9's n-step returns (1: the one-step TD target of SB3 2.2)."""
 
-    SACBase added a learning rate per optimiser (``qf_learning_rate``, ``ent_coef_learning_rate``,
-    ``None``: ``learning_rate``); the old SAC-GAIL used SB3's one learning rate for all, so their
-    schedules must equal ``lr_schedule``.
+
+def _check_added(values: dict[str, Any], added: list[str]) -> list[str]:
+    """Entries the current classes set that the old zip lacks must be their defaults (no behaviour change).
+
+    The per-optimiser schedules (``qf_lr_schedule``, ``ent_coef_lr_schedule``) must then equal ``lr_schedule``.
     """
     problems = []
     for key in added:
-        if key in ("qf_learning_rate", "ent_coef_learning_rate"):
-            if values[key] is not None:
-                problems.append(f"new data entry {key} = {values[key]!r}, not None (learning_rate)")
+        if key in ADDED_DEFAULTS:
+            if values[key] != ADDED_DEFAULTS[key]:
+                problems.append(f"new data entry {key} = {values[key]!r}, not {ADDED_DEFAULTS[key]!r}")
         elif key in ("qf_lr_schedule", "ent_coef_lr_schedule"):
             problems += _same_value(values[key], values["lr_schedule"], f"data.{key} vs lr_schedule")
         else:
