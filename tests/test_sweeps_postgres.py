@@ -26,12 +26,15 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 WORKERS = 3
-BUDGET = 8
-"""Trials the study runs in all (``--max-total-trials``), the killed one's retry included."""
+BUDGET = 10
+"""Trials the study runs in all (``--max-total-trials``), the killed one's retry included. The survivors must
+still be starting trials a grace period after the kill (the killed trial counts as running until then)."""
 SAMPLED = {"one_minus_gamma", "batch_size_pow", "learning_rate", "train_freq", "tau", "net_arch"}
 """What rl_zoo3's SAC sampler suggests: a trial that has all of them is building or training its model."""
-HEARTBEAT = {"SB3_SLGAIL_HEARTBEAT_INTERVAL": "1", "SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD": "3", "SB3_SLGAIL_TRIAL_RETRIES": "1"}
-TIMEOUT = 150
+HEARTBEAT = {"SB3_SLGAIL_HEARTBEAT_INTERVAL": "1", "SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD": "5", "SB3_SLGAIL_TRIAL_RETRIES": "1"}
+TIMEOUT = 600
+"""Seconds to wait for the kill point, and again for the workers to finish: hang guards (about 80 s in all
+on an idle machine, several times that on a loaded one)."""
 
 
 def _postgres_bin() -> Optional[Path]:
@@ -132,6 +135,7 @@ def test_sweep_survives_a_worker_killed_mid_trial(postgres_url: str, tmp_path: P
                                   if t.user_attrs.get("worker") == victim_id and set(t.params) == SAMPLED), None)
             time.sleep(0.05)
         victim.send_signal(signal.SIGKILL)
+        deadline = time.time() + TIMEOUT
         for index, worker in enumerate(workers):
             worker.wait(timeout=max(deadline - time.time(), 1))
             logs[index] = (tmp_path / f"worker{index}.log").read_text()
