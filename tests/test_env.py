@@ -76,9 +76,11 @@ def test_time_limit_follows_gym_make(env_id):
 def test_bad_time_limits_are_rejected_wherever_they_come_in(bad):
     from stable_baselines3.common.env_util import make_vec_env
 
-    with pytest.raises(ValueError, match="max_episode_steps must be a positive integer"):
+    # gymnasium 1.x's TimeLimit names the argument itself (ValueError / TypeError); a bool, which it would take
+    # as 1, is refused by the registered specs' check.
+    with pytest.raises((ValueError, TypeError), match="max_episode_steps"):
         gym.make(DFENV_ID, max_episode_steps=bad)
-    with pytest.raises(ValueError, match="max_episode_steps must be a positive integer"):
+    with pytest.raises((ValueError, TypeError), match="max_episode_steps"):
         make_vec_env(DENV_ID, env_kwargs={"max_episode_steps": bad})  # rl-zoo's env_kwargs path
     with pytest.raises(TypeError, match="max_episode_steps"):
         PhantomOmniTrackingEnv(max_episode_steps=500)  # not a constructor argument: the time limit is a wrapper

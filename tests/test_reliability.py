@@ -383,7 +383,7 @@ def zoo_checkpoint(tmp_path_factory) -> Checkpoint:
 
 
 def _zoo_train(tmp_path: Path, algo: str, trained_agent: Path) -> str:
-    from sb3_slgail.zoo import train
+    from slgail_paper.zoo import train
 
     with pytest.raises(SystemExit) as exit_info:
         train(["--algo", algo, "--env", PLANT, "-n", "100", "-f", str(tmp_path / "logs"), "--eval-freq", "-1",
@@ -426,7 +426,7 @@ def test_zoo_resume_names_bad_files(tmp_path, zoo_checkpoint, case, message):
 @pytest.fixture(scope="module")
 def zoo_run(tmp_path_factory) -> Path:
     """A finished ``train.py`` run of SAC on the plant (zoo layout, VecNormalize statistics)."""
-    from sb3_slgail.zoo import train
+    from slgail_paper.zoo import train
 
     logs = tmp_path_factory.mktemp("zoo_run") / "logs"
     train(["--algo", "sac", "--env", PLANT, "-n", "60", "-f", str(logs), "--eval-freq", "-1", "--num-threads", "1",
@@ -575,7 +575,7 @@ def blocking_replace(src, dst):
         time.sleep(600)  # killed here: the temporary file is written, not yet renamed into place
     return replace(src, dst)
 os.replace = blocking_replace
-from sb3_slgail.zoo import train
+from slgail_paper.zoo import train
 train(sys.argv[1:])
 """
 

@@ -2,9 +2,9 @@
 
 Both ids are registered with ``max_episode_steps=3000`` (30 s at dt = 0.01 s, Section 5), so
 ``gym.make`` wraps the env in gymnasium's ``TimeLimit``; ``gym.make(id, max_episode_steps=n)`` changes
-the limit. Each spec carries :func:`check_time_limit` as an additional wrapper step: it returns the
-env unchanged and raises ``ValueError`` naming ``max_episode_steps`` unless the limit is a positive
-integer (one line, before any env is built).
+the limit. gymnasium's ``TimeLimit`` rejects a limit that is not a positive integer (naming
+``max_episode_steps``); each spec also carries :func:`check_time_limit` as an additional wrapper step,
+which returns the env unchanged and refuses what ``TimeLimit`` lets through (a bool).
 
 Kept free of module-level gymnasium imports, so importing the ids costs nothing.
 """
