@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--env-kwargs", type=json.loads, default=None,
                         help="JSON env options the agents were trained with (e.g. '{\"reward\": \"exp\"}')")
     parser.add_argument("--initial-theta", nargs=3, type=float, default=None, metavar=("TH1", "TH2", "TH3"),
-                        help="start joint angles (rad) instead of SPEC's reading 0.3 0.3 0.8 of the paper's θ(0) "
+                        help="start joint angles (rad) instead of our reading 0.3 0.3 0.8 of the paper's θ(0) "
                              "(a sign may have been lost in print; see benchmarks/initial_state_readings.py)")
     parser.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic policy")
     parser.add_argument("--best", action="store_true", help="use best_model.zip of zoo run folders")
@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     floor = geometric_floor()
     tables = all_tables(results, floor)
     if args.initial_theta is not None:
-        tables = (f"Start θ(0) = ({', '.join(f'{v:g}' for v in args.initial_theta)}) rad, not SPEC's reading (0.3, 0.3, 0.8); "
+        tables = (f"Start θ(0) = ({', '.join(f'{v:g}' for v in args.initial_theta)}) rad, not our reading (0.3, 0.3, 0.8); "
                   "the geometric floor does not depend on it.\n\n" + tables)
     print(tables)
     if args.output is not None:

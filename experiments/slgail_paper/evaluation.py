@@ -5,7 +5,7 @@ saturation, disturbance excluded), over all T steps of an episode::
 
     RMSE_i = sqrt(mean_t e_i²)      AAE_i = mean_t |e_i|      AAT_j = mean_t |τ_j|
 
-The protocol (SPEC §2): the paper's reference from phase 0, θ(0) = (0.3, 0.3, 0.8), θ̇(0) = 0, no start
+The protocol (the paper's Section 5): the paper's reference from phase 0, θ(0) = (0.3, 0.3, 0.8), θ̇(0) = 0, no start
 noise, 3000 steps; DFENV without disturbance, DENV with Eq. 26. Any object with SB3's
 ``predict(obs, state, episode_start, deterministic)`` is a policy here: SB3 models, recurrent ones
 (their state is threaded through) and :class:`phantom_omni.controllers.ComputedTorqueController`.
@@ -92,7 +92,7 @@ def make_protocol_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None,
                       initial_theta: Sequence[float] | None = None) -> gym.Env:
     """``gym.make(env_id)`` with the user's env options, the paper's protocol forced on top.
 
-    :param initial_theta: start joint angles (rad) instead of SPEC's reading (0.3, 0.3, 0.8) of the
+    :param initial_theta: start joint angles (rad) instead of our reading (0.3, 0.3, 0.8) of the
         printed θ(0), for the other sign readings (``benchmarks/initial_state_readings.py``); everything
         else of the protocol stays
     """

@@ -1,4 +1,4 @@
-"""The paper's reported numbers (Hu et al., Biomimetics 2024, Tables 2–4; SPEC §6), the values to beat.
+"""The paper's reported numbers (Hu et al., Biomimetics 2024, Tables 2–4), the values to beat.
 
 Layout: ``PAPER_RESULTS[env][algorithm][metric]`` is a 3-tuple (X, Y, Z for errors in metres; joints
 1, 2, 3 for AAT in N·m). The paper reports AAT only for DFENV.

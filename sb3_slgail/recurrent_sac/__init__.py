@@ -1,4 +1,4 @@
-"""RecurrentSAC: SAC with an LSTM actor (SAC-LSTM, SPEC §4)."""
+"""RecurrentSAC: SAC with an LSTM actor (SAC-LSTM, Hu et al. 2024, Algorithm 1)."""
 
 from sb3_slgail.recurrent_sac.policies import MlpLstmPolicy
 from sb3_slgail.recurrent_sac.recurrent_sac import RecurrentSAC

@@ -1,4 +1,4 @@
-"""``MlpLstmPolicy`` for RecurrentSAC: an LSTM actor over the observation sequence (SPEC §4, paper Algorithm 1)."""
+"""``MlpLstmPolicy`` for RecurrentSAC: an LSTM actor over the observation sequence (Hu et al. 2024, Algorithm 1)."""
 
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ def warm_up_lstm(lstm: nn.LSTM, features: th.Tensor, lengths: th.Tensor, states:
 
 class LstmActor(BasePolicy):
     """
-    SAC actor with an LSTM (SPEC §4): ``h_t = LSTM(o_1 … o_t)``; the hidden state of every step goes
+    SAC actor with an LSTM (the paper's SAC-LSTM): ``h_t = LSTM(o_1 … o_t)``; the hidden state of every step goes
     through the fully connected head to the mean and log-std of a Gaussian, squashed by tanh:
     ``a_t = tanh(μ(h_t) + σ(h_t) ε)``, ``log σ`` clipped to [-20, 2] as in SB3's SAC.
 
@@ -154,7 +154,7 @@ class LstmActor(BasePolicy):
 
 class SequenceCritic(ContinuousCritic):
     """
-    SB3's twin MLP critic ``Q_k(s_t, a_t)`` (the paper's choice, SPEC §4), applied to every step of a batch of
+    SB3's twin MLP critic ``Q_k(s_t, a_t)`` (the paper's choice), applied to every step of a batch of
     sequences. Same arguments as ``ContinuousCritic``.
     """
 
@@ -252,7 +252,7 @@ class LstmCritic(ContinuousCritic):
 
 class MlpLstmPolicy(SACPolicy):
     """
-    Policy for RecurrentSAC (SPEC §4): an LSTM actor (hidden 128, 1 layer by default) whose every step's
+    Policy for RecurrentSAC: an LSTM actor (hidden 128, 1 layer by default) whose every step's
     hidden state goes through the fully connected head (``net_arch``) to the squashed-Gaussian parameters,
     and SB3's twin MLP critics ``Q(s, a)`` with targets; ``enable_critic_lstm=True`` gives a recurrent critic.
 
