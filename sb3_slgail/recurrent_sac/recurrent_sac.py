@@ -1,4 +1,4 @@
-"""RecurrentSAC: Soft Actor-Critic with an LSTM actor, trained on windows of episodes (Hu et al. 2024, Section 3.2, Algorithm 1)."""
+"""RecurrentSAC: Soft Actor-Critic with an LSTM actor, trained on windows of episodes (Hu et al. 2024, Section 4.2, Algorithm 1)."""
 
 from __future__ import annotations
 
@@ -64,7 +64,7 @@ def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
 class RecurrentSAC(SACBase):
     """
     Soft Actor-Critic (Haarnoja et al. 2018, arXiv:1812.05905) with an LSTM actor: SAC-LSTM, the paper's
-    Algorithm 1 (Section 3.2). SB3's SAC, trained on windows of ``sequence_length`` contiguous steps of one
+    Algorithm 1 (Section 4.2). SB3's SAC, trained on windows of ``sequence_length`` contiguous steps of one
     episode (``SequenceReplayBuffer``) with every loss averaged over the valid steps only:
 
     - critic: ``½ Σ_k mean_t (Q_k(s_t, a_t) − y_t)²``, ``y_t = r_t + γ (1 − d_t)(min_k Q'_k(s_{t+1}, a') − α log π(a'|h_{t+1}))``,
