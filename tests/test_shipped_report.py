@@ -1,0 +1,83 @@
+"""The committed shipped report is what the shipped zips score now.
+
+``benchmarks/results/shipped/results.json`` (written with ``report.md`` by ``python -m slgail_paper.reproduce``)
+records every agent's DFENV metrics per evaluation seed. DFENV is deterministic (deterministic policy,
+no disturbance, fixed start), so a fresh DFENV evaluation of each shipped zip on the report's seeds must
+give the same numbers (within 1e-6 m and N·m): these tests fail when a shipped zip, its
+``vecnormalize.pkl`` or ``config.yml``, the env or the evaluation changes without the report being
+regenerated. The seeds are evaluated side by side as the report did: a recurrent policy's float32
+arithmetic depends on the batch (one seed alone moves SAC-LSTM's AAT by ~6e-6 N·m).
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from slgail_paper.reproduce.budgets import LABELS
+from slgail_paper.reproduce.report import shipped_agents, shown_path
+
+REPO = Path(__file__).resolve().parents[1]
+RESULTS = REPO / "benchmarks" / "results" / "shipped" / "results.json"
+AGENTS = REPO / "trained-agents"
+ENV_ID = "PhantomOmniTracking-v0"
+ALGO_OF = {label: algo for algo, label in LABELS.items()}
+TOLERANCE = 1e-6  # m (errors) and N·m (torques)
+
+pytestmark = pytest.mark.skipif(not RESULTS.exists() or not AGENTS.is_dir(),
+                                reason="needs the source checkout (benchmarks/results/shipped, trained-agents/)")
+
+
+@pytest.fixture(scope="module")
+def report() -> dict:
+    return json.loads(RESULTS.read_text())
+
+
+def test_the_report_was_made_from_a_clean_tree_from_the_shipped_agents(report) -> None:
+    assert report["mode"] == "shipped agents"
+    assert report["git"]["commit"] and report["git"]["dirty"] is False, "regenerate the report from a committed tree"
+    shipped = {a.label: [shown_path(a.folder)] for a in shipped_agents(AGENTS)}
+    reported = {label: sources for label, sources in report["agents"].items() if label != LABELS["computed_torque"]}
+    assert reported == shipped, "trained-agents/ changed since the report was made: regenerate it"
+    assert all(len(sources) == 1 for sources in reported.values()), "one shipped agent per algorithm"
+
+
+@pytest.mark.parametrize("label", [LABELS[a] for a in ("sac", "recurrent_sac", "sac_gail", "slgail", "computed_torque")])
+def test_dfenv_numbers_equal_a_fresh_evaluation_of_the_shipped_zip(report, label: str) -> None:
+    from slgail_paper.agents import load_agent
+    from slgail_paper.evaluation import evaluate_tracking
+
+    if label not in report["per_agent"]:
+        pytest.skip(f"no shipped {label}")
+    (source,) = report["agents"][label]
+    (entry,) = report["per_agent"][label]
+    recorded = entry["DFENV"]
+    seeds = report["evaluation_seeds"]
+    assert recorded["seeds"] == seeds
+    spec = "computed_torque" if source == "computed_torque" else f"{ALGO_OF[label]}:{REPO / source}"
+    agent = load_agent(spec, label=label, env_id=ENV_ID)
+    fresh = evaluate_tracking(agent.policy, seeds, ["DFENV"], agent.env_kwargs, agent.vec_normalize_path)["DFENV"]
+    for metric in ("aae", "rmse", "aat"):
+        per_seed = np.array(recorded[metric]["per_seed"])
+        np.testing.assert_allclose(per_seed, per_seed[:1].repeat(len(per_seed), 0), rtol=0, atol=1e-12,
+                                   err_msg=f"{label} {metric}: DFENV differs between evaluation seeds")
+        np.testing.assert_allclose(fresh[metric]["per_seed"], per_seed, rtol=0, atol=TOLERANCE,
+                                   err_msg=f"{label} DFENV {metric}: the shipped zip no longer scores what "
+                                           "benchmarks/results/shipped/results.json says; regenerate the report")
+
+
+def test_every_shipped_zip_loads_without_a_deserialization_warning() -> None:
+    from sb3_slgail.files import load_model
+    from sb3_slgail.registry import algorithm_class
+
+    for agent in shipped_agents(AGENTS):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            load_model(algorithm_class(agent.algo), agent.folder / f"{ENV_ID}.zip", device="cpu",
+                       custom_objects={"buffer_size": 1})
+        messages = [str(w.message) for w in caught if "deserialize" in str(w.message)]
+        assert not messages, f"{agent.folder}: {messages} (python benchmarks/migrate_shipped_zips.py)"
