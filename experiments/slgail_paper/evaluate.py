@@ -2,9 +2,16 @@
 
     python -m slgail_paper.evaluate --agent computed_torque --seeds 0 1 2 --output results/yardstick
     python -m slgail_paper.evaluate --agent SAC=sac:logs/sac/PhantomOmniTracking-v0_1 --agent computed_torque
+    python -m slgail_paper.evaluate --suite general --agent SAC=sac:logs/sac/PhantomOmniTracking-v0_1 --output results/general
 
 Each ``--agent`` is ``[LABEL=]SPEC`` with SPEC as in :mod:`slgail_paper.agents` (``computed_torque``,
 ``ALGO:ZIP`` or ``ALGO:ZOO_RUN_FOLDER``). Writes ``results.json`` and ``tables.md`` to ``--output``.
+
+``--suite general`` runs the generalisation suite instead (:mod:`slgail_paper.general_suite`: the
+protocol in DFENV and DENV, the held-out references, the figure-eight, the paper circle at 0.5× and 2×
+speed, the held-out starts; computed torque always included, every metric also as its ratio to
+computed torque's) and writes ``<--name>.json``, ``.md`` and ``.png`` (default ``general_suite``) to
+``--output``; ``--seeds`` are then the DENV episodes' seeds.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from slgail_paper import general_suite
 from slgail_paper.agents import load_agent
 from slgail_paper.evaluation import PROTOCOL, PROTOCOL_INITIAL_THETA, evaluate_tracking, geometric_floor
 from slgail_paper.tables import all_tables
@@ -50,7 +58,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic policy")
     parser.add_argument("--best", action="store_true", help="use best_model.zip of zoo run folders")
     parser.add_argument("--output", type=Path, default=None, help="folder for results.json and tables.md")
+    parser.add_argument("--suite", choices=["protocol", "general"], default="protocol",
+                        help="protocol: the paper's Tables 2-4 (default); general: the generalisation suite")
+    parser.add_argument("--name", default="general_suite", help="file stem of the general suite's json/md/png")
     args = parser.parse_args(argv)
+    if args.suite == "general" and (args.initial_theta is not None or args.envs != ["DFENV", "DENV"]):
+        parser.error("--initial-theta and --envs are the protocol suite's; the general suite has its own cases")
 
     import torch
 
@@ -66,6 +79,20 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     labels = [a.label for a in agents]
     if len(set(labels)) != len(labels):
         parser.exit(2, f"error: agent labels must be unique, got {labels}; name them with LABEL=SPEC\n")
+
+    command = " ".join(["python -m slgail_paper.evaluate", *(argv if argv is not None else sys.argv[1:])])
+    if args.suite == "general":
+        start = time.time()
+        suite = general_suite.run_suite(agents, general_suite.general_cases(denv_seeds=args.seeds),
+                                        deterministic=not args.stochastic, env_kwargs=args.env_kwargs)
+        suite["wall_time_s"] = round(time.time() - start, 1)
+        print(general_suite.suite_table(suite, command))
+        print(f"evaluated {len(suite['agents'])} agents on {len(suite['cases'])} cases in {suite['wall_time_s']:.1f} s",
+              file=sys.stderr)
+        if args.output is not None:
+            paths = general_suite.write_suite(suite, args.output, args.name, command)
+            print("wrote " + ", ".join(map(str, paths)), file=sys.stderr)
+        return suite
 
     results: dict[str, Any] = {}
     for agent in agents:
@@ -89,7 +116,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "geometric_floor": floor.as_dict(),
             "seeds": args.seeds,
             "initial_theta": list(args.initial_theta or PROTOCOL_INITIAL_THETA),
-            "command": " ".join(["python -m slgail_paper.evaluate", *(argv if argv is not None else sys.argv[1:])]),
+            "command": command,
             "python": platform.python_version(),
         }
         (args.output / "results.json").write_text(json.dumps(payload, indent=1))

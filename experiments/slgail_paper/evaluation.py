@@ -38,6 +38,7 @@ __all__ = [
     "Rollout",
     "tracking_metrics",
     "rollout",
+    "rollout_envs",
     "evaluate_tracking",
     "summarise_rollout",
     "geometric_floor",
@@ -137,14 +138,42 @@ def rollout(
     if env_factory is not None and initial_theta is not None:
         raise ValueError("give initial_theta or env_factory, not both (env_factory bypasses the protocol)")
     factory = env_factory or (lambda: make_protocol_env(env_id, env_kwargs, initial_theta))
-    envs = [factory() for _ in seeds]
+    return rollout_envs(policy, [factory() for _ in seeds], seeds, vec_normalize, deterministic)
+
+
+def rollout_envs(
+    policy: Policy,
+    envs: Sequence[gym.Env],
+    seeds: Sequence[int],
+    vec_normalize: VecNormalize | str | None = None,
+    deterministic: bool = True,
+    n_steps: int | None = None,
+) -> Rollout:
+    """One episode in each of ``envs`` (reset with its seed), side by side in one vectorised env.
+
+    The envs may differ (other references, starts or disturbance: the cases of
+    :mod:`slgail_paper.general_suite`) but must share their time limit; :func:`rollout` is this on
+    copies of one protocol env.
+
+    :param n_steps: record only the first ``n_steps`` steps (default: the whole episode, the envs' time limit)
+    """
+    seeds = [int(s) for s in seeds]
+    if not envs or len(envs) != len(seeds):
+        raise ValueError(f"need one seed per env, got {len(envs)} envs and {len(seeds)} seeds")
+    limits = {env.spec.max_episode_steps for env in envs}
+    if len(limits) != 1:
+        raise ValueError(f"the envs must share one time limit, got {sorted(limits, key=str)}")
+    (limit,) = limits
+    if n_steps is None:
+        n_steps = limit
+    if not (isinstance(n_steps, int) and 0 < n_steps <= (limit or n_steps)):
+        raise ValueError(f"n_steps must be a positive integer up to the time limit {limit}, got {n_steps!r}")
     # Seed each env's own reset (VecEnv.seed(s) would give env i the seed s + i).
     obs = np.stack([env.reset(seed=seed)[0] for env, seed in zip(envs, seeds)])
     venv: VecEnv = DummyVecEnv([lambda env=env: env for env in envs])
     if vec_normalize is not None:
         venv = frozen_vec_normalize(vec_normalize, venv)
         obs = venv.normalize_obs(obs)
-    n_steps = envs[0].spec.max_episode_steps
     n = len(seeds)
     shape = (n, n_steps, 3)
     rec = {k: np.zeros(shape) for k in ("errors", "torques", "tip", "target", "disturbance", "joint_angles")}
