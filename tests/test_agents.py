@@ -46,6 +46,19 @@ def test_zoo_run_folder_reads_env_kwargs_and_vecnormalize(tmp_path, tiny_sac_zip
     assert agent.vec_normalize_path == run / ENV / "vecnormalize.pkl"
 
 
+def test_checkpoint_spec_takes_its_own_vecnormalize_and_the_runs_env_kwargs(tmp_path, tiny_sac_zip):
+    run = tmp_path / "sac" / f"{ENV}_1"
+    (run / ENV).mkdir(parents=True)
+    (run / "rl_model_20_steps.zip").write_bytes(tiny_sac_zip.read_bytes())
+    VecNormalize(DummyVecEnv([lambda: gym.make(ENV)])).save(str(run / ENV / "vecnormalize.pkl"))  # the final model's
+    VecNormalize(DummyVecEnv([lambda: gym.make(ENV)])).save(str(run / "rl_model_vecnormalize_20_steps.pkl"))
+    (run / ENV / "config.yml").write_text("!!python/object/apply:collections.OrderedDict\n"
+                                          "- - - env_kwargs\n    - reward: negative_distance\n")
+    agent = load_agent(f"sac:{run / 'rl_model_20_steps.zip'}")
+    assert agent.vec_normalize_path == run / "rl_model_vecnormalize_20_steps.pkl"
+    assert agent.env_kwargs == {"reward": "negative_distance"}
+
+
 def test_zoo_config_python_tags_are_not_executed(tmp_path, tiny_sac_zip):
     run = tmp_path / "run"
     (run / ENV).mkdir(parents=True)

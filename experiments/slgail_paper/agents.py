@@ -5,6 +5,8 @@ An agent spec is one of:
 * ``computed_torque`` — :class:`phantom_omni.controllers.ComputedTorqueController` (exact model);
 * ``ALGO:PATH`` — an SB3 zip, e.g. ``sac:logs/sac/PhantomOmniTracking-v0_1/PhantomOmniTracking-v0.zip``;
   a ``vecnormalize.pkl`` next to it (or in its ``<env>/`` sub-folder, the zoo's layout) is picked up;
+* ``ALGO:FOLDER/rl_model_N_steps.zip`` — a ``--save-freq`` checkpoint of a zoo run: its own
+  ``rl_model_vecnormalize_N_steps.pkl`` (not the run's final statistics) and the run's ``env_kwargs``;
 * ``ALGO:FOLDER`` — an rl-zoo run folder ``logs/<algo>/<env>_<n>/``: its ``<env>.zip`` (or
   ``best_model.zip`` with ``--best``), ``<env>/vecnormalize.pkl`` and the ``env_kwargs`` of
   ``<env>/config.yml``.
@@ -20,6 +22,7 @@ from typing import Any
 
 from phantom_omni.controllers import ComputedTorqueController
 
+from sb3_slgail.checkpoints import Checkpoint
 from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
 from sb3_slgail.registry import algorithm_class
 
@@ -58,13 +61,19 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
             env_kwargs = zoo_env_kwargs(config)
     else:
         run_dir, zip_path = path.parent, path
+    checkpoint = Checkpoint.from_model_path(zip_path)
+    if checkpoint is not None and (run_dir / env_id / "config.yml").exists():
+        env_kwargs = zoo_env_kwargs(run_dir / env_id / "config.yml")
     if not zip_path.exists():
         raise BadFileError(f"model file {zip_path} does not exist")
     try:
         model = load_model(cls, zip_path, device="cpu", custom_objects={"buffer_size": 1})
     except BadFileError as exc:
         raise BadFileError(f"cannot load {algo} model from {exc}") from exc
-    vecnorm = next((p for p in (run_dir / env_id / "vecnormalize.pkl", run_dir / "vecnormalize.pkl") if p.exists()), None)
+    # A checkpoint's own statistics first: the run's final ones (written at its end) belong to another model.
+    candidates = ([checkpoint.vecnormalize] if checkpoint is not None else []) + [
+        run_dir / env_id / "vecnormalize.pkl", run_dir / "vecnormalize.pkl"]
+    vecnorm = next((p for p in candidates if p.exists()), None)
     if vecnorm is not None:
         _check_vecnormalize(vecnorm, model)
     return LoadedAgent(model, label or algo, env_kwargs, vecnorm, source=str(zip_path))

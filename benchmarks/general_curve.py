@@ -1,0 +1,155 @@
+"""The generalisation suite on the checkpoints of a training run: its learning curve.
+
+    python benchmarks/general_curve.py logs/general/sac/PhantomOmniTracking-v0_1 --algo sac --every 50000 \\
+        --output benchmarks/results/general/sac_seed0
+
+For every ``--save-freq`` checkpoint ``rl_model_<N>_steps.zip`` of the run folder with N a multiple of
+``--every`` (and the final ``<env>.zip`` with ``--final``) that has no result yet in ``--output``, runs
+``slgail_paper.general_suite`` (the agent with its own checkpoint's VecNormalize statistics, and computed
+torque) and writes ``checkpoint_<N>.{json,md,png}``; then rebuilds ``curve.{json,md,png}`` from every
+result there: per checkpoint the training wall time (the checkpoint file's time minus the run's start in
+``0.monitor.csv``; a resumed run restarts that clock, so the folders' offsets are added with
+``--wall-offset``) and each family's mean AAE. Safe to run while the training goes on (a checkpoint's
+model file appears only once it is whole).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from slgail_paper.agents import load_agent  # noqa: E402
+from slgail_paper.general_suite import FAMILIES, TARGET_FLOOR, run_suite, write_suite  # noqa: E402
+
+ENV = "PhantomOmniTracking-v0"
+_CHECKPOINT = re.compile(r"^rl_model_(\d+)_steps\.zip$")
+
+
+def run_start(run: Path) -> float | None:
+    """The run's start (``t_start`` of its first monitor file), seconds since the epoch."""
+    for monitor in sorted(run.glob("*.monitor.csv")):
+        header = monitor.read_text().splitlines()[0]
+        if header.startswith("#"):
+            return float(json.loads(header[1:])["t_start"])
+    return None
+
+
+def family_means(result: dict, label: str) -> dict[str, list[float]]:
+    """Per family, the AAE per axis (m) averaged over its cases."""
+    out = {}
+    for family in FAMILIES:
+        names = [c["name"] for c in result["cases"] if c["family"] == family]
+        out[family] = np.mean([result["agents"][label]["cases"][n]["aae"]["mean"] for n in names], axis=0).tolist()
+    return out
+
+
+def curve(output: Path, label: str) -> dict:
+    """``curve.{json,md,png}`` from every ``checkpoint_<N>.json`` in ``output``."""
+    points = []
+    for path in output.glob("checkpoint_*.json"):
+        result = json.loads(path.read_text())
+        agent = result["agents"][label]
+        cells = [ok for entry in agent["within_target"].values() for ok in entry]
+        points.append({"steps": result["checkpoint"]["steps"], "wall_time_s": result["checkpoint"]["wall_time_s"],
+                       "aae": family_means(result, label), "within_target": [int(sum(cells)), len(cells)],
+                       "protocol_dfenv_aae": agent["cases"]["protocol DFENV"]["aae"]["mean"],
+                       "protocol_denv_aae": agent["cases"]["protocol DENV"]["aae"]["mean"]})
+        yard = family_means(result, result["yardstick"])
+        yard_cases = result["agents"][result["yardstick"]]["cases"]
+    points.sort(key=lambda p: p["steps"])
+    payload = {"label": label, "points": points, "computed_torque_aae": yard if points else None}
+    (output / "curve.json").write_text(json.dumps(payload, indent=1))
+    fmt = lambda v: " / ".join(f"{x * 1e3:.1f}" for x in v)  # noqa: E731
+    lines = [f"# {label}: the generalisation suite per checkpoint", "",
+             "AAE X / Y / Z in mm, mean over each family's cases (protocol: DFENV and DENV). Wall time: training "
+             "time to the checkpoint. Cells: AAE cells (case × axis) within issue 22's target.", "",
+             "| steps | wall time (s) | protocol DFENV | protocol DENV | held-out references | figure-eight | speeds | "
+             "held-out starts | cells within target |", "|---|---|---|---|---|---|---|---|---|"]
+    for p in points:
+        wall = "–" if p["wall_time_s"] is None else f"{p['wall_time_s']:.0f}"
+        lines.append(f"| {p['steps']} | {wall} | {fmt(p['protocol_dfenv_aae'])} | {fmt(p['protocol_denv_aae'])} | "
+                     + " | ".join(fmt(p["aae"][f]) for f in FAMILIES[1:]) + f" | {p['within_target'][0]}/{p['within_target'][1]} |")
+    if points:
+        lines.append(f"| computed torque | – | {fmt(yard_cases['protocol DFENV']['aae']['mean'])} | "
+                     f"{fmt(yard_cases['protocol DENV']['aae']['mean'])} | " + " | ".join(fmt(yard[f]) for f in FAMILIES[1:]) + " | |")
+    (output / "curve.md").write_text("\n".join(lines) + "\n")
+    if points:
+        fig, ax = plt.subplots(figsize=(6.5, 3.8), layout="constrained")
+        steps = [p["steps"] / 1e3 for p in points]
+        for i, family in enumerate(FAMILIES):
+            c = f"C{i}"
+            ax.plot(steps, [np.mean(p["aae"][family]) * 1e3 for p in points], "o-", color=c, label=family)
+            ax.axhline(np.mean(yard[family]) * 1e3, color=c, ls="--", lw=0.8)
+        ax.axhline(TARGET_FLOOR * 1e3, color="#999999", ls=":", lw=0.8)
+        ax.set_yscale("log")
+        ax.set_xlabel("training steps (thousands)")
+        ax.set_ylabel("AAE, mean of X/Y/Z (mm)")
+        ax.set_title(f"{label} on the generalisation suite (dashed: computed torque, dotted: 3 mm)", fontsize=9)
+        ax.grid(True, which="both", alpha=0.25)
+        ax.legend(fontsize=7)
+        fig.savefig(output / "curve.png", dpi=90)
+        plt.close(fig)
+    return payload
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run", type=Path, nargs="+", help="zoo run folder(s) of one training (a resumed run: both)")
+    parser.add_argument("--algo", required=True)
+    parser.add_argument("--label", default="general SAC")
+    parser.add_argument("--every", type=int, default=50_000)
+    parser.add_argument("--final", action="store_true", help="also the run's final model (<env>.zip)")
+    parser.add_argument("--wall-offset", type=float, nargs="*", default=None,
+                        help="seconds to add to each run folder's wall times (a resumed run's earlier time)")
+    parser.add_argument("--output", type=Path, required=True)
+    args = parser.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)
+    args.output.mkdir(parents=True, exist_ok=True)
+    offsets = args.wall_offset or [0.0] * len(args.run)
+    for run, offset in zip(args.run, offsets):
+        start = run_start(run)
+        found = []
+        for path in run.glob("rl_model_*_steps.zip"):
+            m = _CHECKPOINT.match(path.name)
+            if m and int(m[1]) % args.every == 0:
+                found.append((int(m[1]), path))
+        if args.final and (run / f"{ENV}.zip").exists():
+            found.append((None, run / f"{ENV}.zip"))
+        for steps, path in sorted(found, key=lambda f: (f[0] is None, f[0] or 0)):
+            agent = load_agent(f"{args.algo}:{path}", args.label)
+            if steps is None:
+                steps = int(agent.policy.num_timesteps)
+            out_name = f"checkpoint_{steps}"
+            if (args.output / f"{out_name}.json").exists():
+                continue
+            tick = time.time()
+            result = run_suite([agent])
+            wall = None if start is None else path.stat().st_mtime - start + offset
+            result["checkpoint"] = {"steps": steps, "path": str(path), "wall_time_s": wall,
+                                    "vecnormalize": str(agent.vec_normalize_path)}
+            command = (f"python benchmarks/general_curve.py {' '.join(map(str, args.run))} --algo {args.algo} "
+                       f"--every {args.every} --output {args.output}")
+            write_suite(result, args.output, out_name, command)
+            print(f"{path}: {steps} steps, suite in {time.time() - tick:.0f} s", file=sys.stderr)
+    payload = curve(args.output, args.label)
+    print((args.output / "curve.md").read_text())
+    del payload
+
+
+if __name__ == "__main__":
+    main()
