@@ -12,7 +12,7 @@
 # Learning settings as zoo_configs/recurrent_sac.yml (the paper's Table A2, LSTM hidden 128, VecNormalize on
 # observations, gamma 0.98, reward negative_distance, 16-step training windows). RecurrentSAC's learn adds the
 # divergence check itself (no DivergenceCallback entry).
-# Not tuned yet: no measured result comes with it (see benchmarks/results/general/README.md).
+# Not tuned yet: smoke-tested only (1200 steps, benchmarks/results/general/README.md); no measured result.
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 1e6
   policy: 'MlpLstmPolicy'
