@@ -124,5 +124,5 @@ def test_cli_initial_theta_is_recorded_and_changes_the_transient(tmp_path):
     assert a["initial_theta"] == [0.3, 0.3, 0.8] and b["initial_theta"] == [0.3, 0.3, -0.8]
     rmse_z = [r["agents"]["computed-torque"]["DFENV"]["rmse"]["mean"][2] for r in (a, b)]
     assert rmse_z[1] < 0.5 * rmse_z[0]  # 22 mm instead of 156 mm of initial Z error
-    assert "not SPEC's reading" in (flipped / "tables.md").read_text()
-    assert "not SPEC's reading" not in (printed / "tables.md").read_text()
+    assert "not our reading" in (flipped / "tables.md").read_text()
+    assert "not our reading" not in (printed / "tables.md").read_text()
