@@ -8,9 +8,23 @@ The replay buffer stores one env's state at one step as an array ``(k, n_layers,
 
 from __future__ import annotations
 
-from typing import NamedTuple, Optional
+from typing import Callable, Dict, NamedTuple, Optional, Tuple, Union
 
 import torch as th
+
+Observations = Union[th.Tensor, Dict[str, th.Tensor]]
+"""A batch of observations: a tensor, or a dict of tensors for a ``Dict`` observation space."""
+
+
+def map_observations(function: Callable[[th.Tensor], th.Tensor], obs: Observations) -> Observations:
+    """``function`` applied to a tensor of observations, or to each tensor of a dict of them."""
+    return {key: function(value) for key, value in obs.items()} if isinstance(obs, dict) else function(obs)
+
+
+def observation_batch_shape(obs: Observations, n_dims: int) -> Tuple[int, ...]:
+    """The first ``n_dims`` (batch) dimensions of a tensor of observations or of a dict of them."""
+    first = next(iter(obs.values())) if isinstance(obs, dict) else obs
+    return tuple(first.shape[:n_dims])
 
 
 class LSTMStates(NamedTuple):
@@ -70,19 +84,20 @@ class SequenceReplayBufferSamples(NamedTuple):
     state. ``hidden_states`` is the stored state the policy entered the first step (of the burn-in, or
     of the window when there is none) with, or ``None`` when windows start from zeros.
 
-    Shapes: ``observations``, ``next_observations`` ``(n, T, *obs_shape)``; ``actions`` ``(n, T, action_dim)``
+    Shapes: ``observations``, ``next_observations`` ``(n, T, *obs_shape)`` (a dict of such tensors for a
+    ``Dict`` observation space); ``actions`` ``(n, T, action_dim)``
     (scaled to [-1, 1] like SB3 stores them); ``rewards``, ``dones``, ``mask`` ``(n, T)``;
     ``burn_in_observations`` ``(n, burn_in, *obs_shape)``; ``burn_in_lengths`` ``(n,)``;
     ``hidden_states`` ``(n, k, n_layers, hidden_size)``. ``dones`` is 1 only for true terminations
     (time-limit truncations are 0, as in SB3).
     """
 
-    observations: th.Tensor
+    observations: Observations
     actions: th.Tensor
-    next_observations: th.Tensor
+    next_observations: Observations
     dones: th.Tensor
     rewards: th.Tensor
     mask: th.Tensor
-    burn_in_observations: th.Tensor
+    burn_in_observations: Observations
     burn_in_lengths: th.Tensor
     hidden_states: Optional[th.Tensor]

@@ -7,7 +7,7 @@ from typing import Any, Dict, List, Optional, Union
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
@@ -72,8 +72,10 @@ class SequenceReplayBuffer(ReplayBuffer):
     ):
         if optimize_memory_usage:
             raise ValueError("SequenceReplayBuffer does not support optimize_memory_usage=True")
-        if not isinstance(observation_space, spaces.Box):
-            raise ValueError(f"SequenceReplayBuffer needs a Box observation space, got {observation_space}")
+        expected_space = spaces.Dict if isinstance(self, DictReplayBuffer) else spaces.Box
+        if not isinstance(observation_space, expected_space):
+            hint = " (DictSequenceReplayBuffer stores Dict observations)" if isinstance(observation_space, spaces.Dict) else ""
+            raise ValueError(f"{type(self).__name__} needs a {expected_space.__name__} observation space, got {observation_space}{hint}")
         if sequence_length < 1:
             raise ValueError(f"sequence_length must be at least 1, got {sequence_length}")
         if burn_in < 0:
@@ -203,13 +205,13 @@ class SequenceReplayBuffer(ReplayBuffer):
         if self.store_hidden_states and self.hidden_states is not None:
             hidden_states = self._tensor(self.hidden_states[first_steps, env_indices])
         return SequenceReplayBufferSamples(
-            observations=self._tensor(self._masked_obs(self.observations[steps, columns], mask, env)),
+            observations=self._window_obs(self.observations, steps, columns, mask, env),
             actions=self._tensor(self.actions[steps, columns] * mask[..., None]),
-            next_observations=self._tensor(self._masked_obs(self.next_observations[steps, columns], mask, env)),
+            next_observations=self._window_obs(self.next_observations, steps, columns, mask, env),
             dones=self._tensor(valid_dones * mask),
             rewards=self._tensor(rewards * mask),
             mask=self._tensor(mask.astype(np.float32)),
-            burn_in_observations=self._tensor(self._masked_obs(self.observations[burn_in_steps, columns], burn_in_mask, env)),
+            burn_in_observations=self._window_obs(self.observations, burn_in_steps, columns, burn_in_mask, env),
             burn_in_lengths=th.as_tensor(burn_in_lengths, device=self.device),
             hidden_states=hidden_states,
         )
@@ -225,9 +227,30 @@ class SequenceReplayBuffer(ReplayBuffer):
         segment_starts = self.episode_starts[back, columns] | (back == oldest)
         return np.where(segment_starts.any(axis=1), segment_starts.argmax(axis=1), self.burn_in).astype(np.int64)
 
-    def _masked_obs(self, obs: np.ndarray, mask: np.ndarray, env: Optional[VecNormalize]) -> np.ndarray:
-        normalized = self._normalize_obs(obs, env)
-        return normalized * mask.reshape(*mask.shape, *([1] * (normalized.ndim - mask.ndim)))
+    def _window_obs(
+        self,
+        stored: Union[np.ndarray, Dict[str, np.ndarray]],
+        steps: np.ndarray,
+        columns: np.ndarray,
+        mask: np.ndarray,
+        env: Optional[VecNormalize],
+    ) -> Union[th.Tensor, Dict[str, th.Tensor]]:
+        """Observations at ``steps`` of envs ``columns``, normalised, zero where ``mask`` is 0 (per key of a dict)."""
+        if isinstance(stored, dict):
+            normalized = self._normalize_obs({key: values[steps, columns] for key, values in stored.items()}, env)
+            return {key: self._tensor(self._masked(obs, mask)) for key, obs in normalized.items()}  # type: ignore[union-attr]
+        return self._tensor(self._masked(self._normalize_obs(stored[steps, columns], env), mask))
+
+    @staticmethod
+    def _masked(obs: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        return obs * mask.reshape(*mask.shape, *([1] * (obs.ndim - mask.ndim)))
 
     def _tensor(self, array: np.ndarray) -> th.Tensor:
         return th.as_tensor(np.ascontiguousarray(array, dtype=np.float32), device=self.device)
+
+
+class DictSequenceReplayBuffer(SequenceReplayBuffer, DictReplayBuffer):
+    """:class:`SequenceReplayBuffer` for ``Dict`` observation spaces: observations are stored per key, as SB3's
+    ``DictReplayBuffer`` does, and windows hold a dict of ``(n, T, *key_shape)`` tensors. RecurrentSAC picks it
+    for a ``Dict`` observation space, as SB3 picks ``DictReplayBuffer``. Same arguments as ``SequenceReplayBuffer``;
+    ``sample_transitions`` returns SB3's ``DictReplayBufferSamples``."""

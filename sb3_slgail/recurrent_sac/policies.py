@@ -1,4 +1,9 @@
-"""``MlpLstmPolicy`` for RecurrentSAC: an LSTM actor over the observation sequence (SPEC §4, paper Algorithm 1)."""
+"""Policies of RecurrentSAC: an LSTM actor over the observation sequence (SPEC §4, paper Algorithm 1).
+
+``MlpLstmPolicy`` (vectors and matrices, flattened), ``CnnLstmPolicy`` (images, ``NatureCNN`` features)
+and ``MultiInputLstmPolicy`` (``Dict`` observations, ``CombinedExtractor`` features), as sb3-contrib's
+RecurrentPPO offers them: the features of each observation enter the LSTM.
+"""
 
 from __future__ import annotations
 
@@ -10,20 +15,36 @@ from gymnasium import spaces
 from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
 from stable_baselines3.common.policies import BasePolicy, ContinuousCritic
 from stable_baselines3.common.preprocessing import get_action_dim
-from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor, create_mlp
+from stable_baselines3.common.torch_layers import (
+    BaseFeaturesExtractor,
+    CombinedExtractor,
+    FlattenExtractor,
+    NatureCNN,
+    create_mlp,
+)
 from stable_baselines3.common.type_aliases import Schedule
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, SACPolicy
 from torch import nn
 from torch.nn.utils.rnn import pack_padded_sequence
 
-from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates
+from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, Observations, map_observations, observation_batch_shape
 
 
-def _flat_features(model: BasePolicy, obs: th.Tensor) -> th.Tensor:
-    """Features of a ``(n, T, *obs_shape)`` batch of sequences, shape ``(n, T, features_dim)``."""
-    n_sequences, n_steps = obs.shape[:2]
-    features = model.extract_features(obs.reshape(n_sequences * n_steps, *obs.shape[2:]), model.features_extractor)
+def merge_time(obs: Observations) -> Observations:
+    """``(n, T, *obs_shape)`` → ``(n T, *obs_shape)``, for a tensor or each tensor of a dict."""
+    return map_observations(lambda x: x.reshape(x.shape[0] * x.shape[1], *x.shape[2:]), obs)
+
+
+def _flat_features(model: BasePolicy, obs: Observations) -> th.Tensor:
+    """Features of a ``(n, T, *obs_shape)`` batch of sequences (or a dict of them), shape ``(n, T, features_dim)``."""
+    n_sequences, n_steps = observation_batch_shape(obs, 2)
+    features = model.extract_features(merge_time(obs), model.features_extractor)
     return features.reshape(n_sequences, n_steps, features.shape[-1])
+
+
+def _add_time(obs: Observations) -> Observations:
+    """``(n, *obs_shape)`` → ``(n, 1, *obs_shape)``: single observations as sequences of one step."""
+    return map_observations(lambda x: x.unsqueeze(1), obs)
 
 
 def warm_up_lstm(lstm: nn.LSTM, features: th.Tensor, lengths: th.Tensor, states: LSTMStates) -> LSTMStates:
@@ -147,9 +168,9 @@ class LstmActor(BasePolicy):
 
     def _predict(self, observation: th.Tensor, deterministic: bool = False) -> th.Tensor:
         """Actions for single observations ``(n, *obs_shape)``, each the first step of an episode."""
-        n_sequences = observation.shape[0]
+        n_sequences = observation_batch_shape(observation, 1)[0]
         zeros = LSTMStates.zeros(self.n_lstm_layers, n_sequences, self.lstm_hidden_size, self.device)
-        return self(observation.unsqueeze(1), zeros, deterministic)[0][:, 0]
+        return self(_add_time(observation), zeros, deterministic)[0][:, 0]
 
 
 class SequenceCritic(ContinuousCritic):
@@ -163,17 +184,15 @@ class SequenceCritic(ContinuousCritic):
     ) -> th.Tensor:
         """Q-values ``(n, T, n_critics)`` of observations ``(n, T, *obs_shape)`` and actions ``(n, T, action_dim)``;
         ``lstm_states`` is unused (kept for the recurrent critic's signature)."""
-        n_sequences, n_steps = obs.shape[:2]
-        q_values = super().forward(
-            obs.reshape(n_sequences * n_steps, *obs.shape[2:]), actions.reshape(n_sequences * n_steps, -1)
-        )
+        n_sequences, n_steps = observation_batch_shape(obs, 2)
+        q_values = super().forward(merge_time(obs), actions.reshape(n_sequences * n_steps, -1))
         return th.cat(q_values, dim=1).reshape(n_sequences, n_steps, -1)
 
     def next_step_q_values(
         self, history: th.Tensor, next_actions: th.Tensor, lstm_states: Optional[LSTMStates] = None
     ) -> th.Tensor:
         """Q-values ``(n, T, n_critics)`` of steps 1 … T of ``history`` (``(n, T + 1, *obs_shape)``) with ``next_actions``."""
-        return self(history[:, 1:], next_actions)
+        return self(map_observations(lambda x: x[:, 1:], history), next_actions)
 
 
 class LstmCritic(ContinuousCritic):
@@ -259,8 +278,8 @@ class MlpLstmPolicy(SACPolicy):
     ``predict(observation, state, episode_start, deterministic)`` works as in sb3-contrib's RecurrentPPO:
     ``state`` is the actor's ``(h, c)``, each ``(n_lstm_layers, n_envs, lstm_hidden_size)``.
 
-    :param observation_space: Observation space (``Box``)
-    :param action_space: Action space (``Box``)
+    :param observation_space: Observation space (``Box``; ``Dict`` with ``MultiInputLstmPolicy``)
+    :param action_space: Action space (``Box``, any shape)
     :param lr_schedule: Learning rate schedule of both optimizers (RecurrentSAC then sets the critic's own)
     :param net_arch: Fully connected layers, as in SB3's SAC (list, or dict with ``pi`` and ``qf``);
         the actor's follow the LSTM
@@ -311,8 +330,10 @@ class MlpLstmPolicy(SACPolicy):
     ):
         if use_sde:
             raise ValueError("MlpLstmPolicy does not support gSDE (use_sde=True)")
-        if not isinstance(observation_space, spaces.Box):
-            raise ValueError(f"MlpLstmPolicy needs a Box observation space, got {observation_space}")
+        if not isinstance(observation_space, (spaces.Box, spaces.Dict)):
+            raise ValueError(f"{type(self).__name__} needs a Box or Dict observation space, got {observation_space}")
+        if isinstance(observation_space, spaces.Dict) and features_extractor_class is FlattenExtractor:
+            raise ValueError(f"{type(self).__name__} cannot flatten a Dict observation space: use MultiInputLstmPolicy")
         if lstm_hidden_size < 1 or n_lstm_layers < 1:
             raise ValueError(
                 f"lstm_hidden_size and n_lstm_layers must be positive, got {lstm_hidden_size} and {n_lstm_layers}"
@@ -380,16 +401,20 @@ class MlpLstmPolicy(SACPolicy):
 
     def rollout_step(self, observation: np.ndarray, states: RecurrentStates) -> Tuple[np.ndarray, RecurrentStates]:
         """
-        One stochastic step of every env during data collection: squashed actions ``(n_envs, action_dim)`` in
+        One stochastic step of every env during data collection: squashed actions ``(n_envs, *action_shape)`` in
         [-1, 1] and the states after this observation (the critic's LSTM advances too, for the buffer).
         """
         obs, _ = self.obs_to_tensor(observation)
         with th.no_grad():
-            actions, actor_states = self.actor(obs.unsqueeze(1), states.actor)
+            actions, actor_states = self.actor(_add_time(obs), states.actor)
             critic_states = None
             if isinstance(self.critic, LstmCritic) and states.critic is not None:
-                critic_states = self.critic.step(obs.unsqueeze(1), states.critic)
-        return actions[:, 0].cpu().numpy(), RecurrentStates(actor_states, critic_states)
+                critic_states = self.critic.step(_add_time(obs), states.critic)
+        return self._shaped(actions[:, 0]), RecurrentStates(actor_states, critic_states)
+
+    def _shaped(self, actions: th.Tensor) -> np.ndarray:
+        """Flat actions ``(n, action_dim)`` as an array ``(n, *action_space.shape)``, as SB3's ``BasePolicy.predict``."""
+        return actions.cpu().numpy().reshape((-1, *self.action_space.shape))
 
     def _predict(self, observation: th.Tensor, deterministic: bool = False) -> th.Tensor:
         return self.actor._predict(observation, deterministic)
@@ -433,10 +458,44 @@ class MlpLstmPolicy(SACPolicy):
         """
         self.set_training_mode(False)
         obs, vectorized_env = self.obs_to_tensor(observation)
-        lstm_states = self._actor_states(state, episode_start, obs.shape[0])
+        lstm_states = self._actor_states(state, episode_start, observation_batch_shape(obs, 1)[0])
         with th.no_grad():
-            actions, next_states = self.actor(obs.unsqueeze(1), lstm_states, deterministic)
-        unscaled = self.unscale_action(actions[:, 0].cpu().numpy())
+            actions, next_states = self.actor(_add_time(obs), lstm_states, deterministic)
+        unscaled = self.unscale_action(self._shaped(actions[:, 0]))
         if not vectorized_env:
             unscaled = unscaled.squeeze(axis=0)
         return unscaled, (next_states.hidden.cpu().numpy(), next_states.cell.cpu().numpy())
+
+
+class CnnLstmPolicy(MlpLstmPolicy):
+    """:class:`MlpLstmPolicy` on image observations: ``NatureCNN`` features of each frame enter the LSTM
+    (sb3-contrib's ``CnnLstmPolicy``). Same arguments; images are channel-first (SB3 wraps the env in
+    ``VecTransposeImage``) and divided by 255 (``normalize_images``)."""
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Box,
+        lr_schedule: Schedule,
+        *args: Any,
+        features_extractor_class: Type[BaseFeaturesExtractor] = NatureCNN,
+        **kwargs: Any,
+    ):
+        super().__init__(observation_space, action_space, lr_schedule, *args, features_extractor_class=features_extractor_class, **kwargs)
+
+
+class MultiInputLstmPolicy(MlpLstmPolicy):
+    """:class:`MlpLstmPolicy` on ``Dict`` observations: ``CombinedExtractor`` features (a CNN per image key,
+    a flatten per vector key, concatenated) enter the LSTM (sb3-contrib's ``MultiInputLstmPolicy``).
+    Same arguments."""
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Box,
+        lr_schedule: Schedule,
+        *args: Any,
+        features_extractor_class: Type[BaseFeaturesExtractor] = CombinedExtractor,
+        **kwargs: Any,
+    ):
+        super().__init__(observation_space, action_space, lr_schedule, *args, features_extractor_class=features_extractor_class, **kwargs)

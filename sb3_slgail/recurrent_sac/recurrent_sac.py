@@ -7,14 +7,28 @@ from typing import Any, ClassVar, Dict, Iterator, List, NamedTuple, Optional, Tu
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
-from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, SequenceReplayBufferSamples
+from sb3_slgail.common.recurrent_types import (
+    LSTMStates,
+    Observations,
+    RecurrentStates,
+    SequenceReplayBufferSamples,
+    observation_batch_shape,
+)
 from sb3_slgail.common.sac_base import SACBase
-from sb3_slgail.common.sequence_buffer import SequenceReplayBuffer
-from sb3_slgail.recurrent_sac.policies import LstmActor, LstmCritic, MlpLstmPolicy, SequenceCritic
+from sb3_slgail.common.sequence_buffer import DictSequenceReplayBuffer, SequenceReplayBuffer
+from sb3_slgail.recurrent_sac.policies import (
+    CnnLstmPolicy,
+    LstmActor,
+    LstmCritic,
+    MlpLstmPolicy,
+    MultiInputLstmPolicy,
+    SequenceCritic,
+)
 
 SelfRecurrentSAC = TypeVar("SelfRecurrentSAC", bound="RecurrentSAC")
 
@@ -56,6 +70,13 @@ def frozen(parameters: List[th.nn.Parameter]) -> Iterator[None]:
             parameter.requires_grad_(True)
 
 
+def _observation_history(batch: SequenceReplayBufferSamples) -> Observations:
+    """``o_1 … o_T, o'_T`` of each window, ``(n, T + 1, *obs_shape)`` (per key for dict observations)."""
+    if isinstance(batch.observations, dict):
+        return {key: th.cat([obs[:, :1], batch.next_observations[key]], dim=1) for key, obs in batch.observations.items()}
+    return th.cat([batch.observations[:, :1], batch.next_observations], dim=1)
+
+
 def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
     """Mean of ``values`` over the steps where ``mask`` is 1 (the valid, non-padding steps)."""
     return (values * mask).sum() / mask.sum().clamp(min=1.0)
@@ -88,7 +109,8 @@ class RecurrentSAC(SACBase):
     reward (before it is stored) or in a loss or α (before its optimizer step), naming the step and the
     quantity (``check_divergence``, see :class:`~sb3_slgail.common.sac_base.SACBase`).
 
-    :param policy: The policy model to use (``"MlpLstmPolicy"`` or a subclass of ``MlpLstmPolicy``)
+    :param policy: The policy model to use (``"MlpLstmPolicy"``, ``"CnnLstmPolicy"`` for images,
+        ``"MultiInputLstmPolicy"`` for ``Dict`` observations, or a subclass of ``MlpLstmPolicy``)
     :param env: The environment to learn from (if registered in Gym, can be str)
     :param learning_rate: Learning rate of the actor's optimizer (a float or a schedule of the progress
         remaining, from 1 to 0)
@@ -108,7 +130,8 @@ class RecurrentSAC(SACBase):
     :param train_freq: Update the model every ``train_freq`` steps, or a tuple like ``(2, "episode")``
     :param gradient_steps: How many gradient steps to do after each rollout (-1: as many as env steps)
     :param action_noise: Action noise added to the squashed actions (None by default)
-    :param replay_buffer_class: A subclass of ``SequenceReplayBuffer`` (``None``: ``SequenceReplayBuffer``)
+    :param replay_buffer_class: A subclass of ``SequenceReplayBuffer`` (``None``: ``SequenceReplayBuffer``, or
+        ``DictSequenceReplayBuffer`` for a ``Dict`` observation space)
     :param replay_buffer_kwargs: Further keyword arguments of the replay buffer (not those set here)
     :param optimize_memory_usage: Must be ``False`` (accepted for SB3 compatibility; the sequence buffer
         stores next observations apart)
@@ -128,7 +151,11 @@ class RecurrentSAC(SACBase):
     :param _init_setup_model: Whether or not to build the network at the creation of the instance
     """
 
-    policy_aliases: ClassVar[Dict[str, Type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy}
+    policy_aliases: ClassVar[Dict[str, Type[BasePolicy]]] = {
+        "MlpLstmPolicy": MlpLstmPolicy,
+        "CnnLstmPolicy": CnnLstmPolicy,
+        "MultiInputLstmPolicy": MultiInputLstmPolicy,
+    }
     policy: MlpLstmPolicy
     actor: LstmActor
     critic: Union[SequenceCritic, LstmCritic]
@@ -197,7 +224,7 @@ class RecurrentSAC(SACBase):
             train_freq=train_freq,
             gradient_steps=gradient_steps,
             action_noise=action_noise,
-            replay_buffer_class=replay_buffer_class or SequenceReplayBuffer,
+            replay_buffer_class=replay_buffer_class,
             replay_buffer_kwargs=replay_buffer_kwargs,
             ent_coef=ent_coef,
             target_update_interval=target_update_interval,
@@ -212,6 +239,9 @@ class RecurrentSAC(SACBase):
         )
         if not (isinstance(self.policy_class, type) and issubclass(self.policy_class, MlpLstmPolicy)):
             raise ValueError(f"RecurrentSAC needs an MlpLstmPolicy (or a subclass), got {self.policy_class}")
+        if self.replay_buffer_class is None:  # as SB3 picks DictReplayBuffer for Dict observations
+            dict_observations = isinstance(getattr(self, "observation_space", None), spaces.Dict)
+            self.replay_buffer_class = DictSequenceReplayBuffer if dict_observations else SequenceReplayBuffer
         self.sequence_length = sequence_length
         self.burn_in = burn_in
         self.hidden_state_init = hidden_state_init
@@ -304,7 +334,7 @@ class RecurrentSAC(SACBase):
         """One SAC update on a batch of windows: temperature, critic, actor (in SB3's order)."""
         states = self._window_states(batch)
         # o_1 … o_T, o'_T: within a window o'_t = o_{t+1}, so one LSTM pass gives π(·|h_t) and π(·|h_{t+1}).
-        history = th.cat([batch.observations[:, :1], batch.next_observations], dim=1)
+        history = _observation_history(batch)
         actions_pi, log_prob, _ = self.actor.action_log_prob(history, states.actor)
         records: Dict[str, float] = {}
 
@@ -320,7 +350,7 @@ class RecurrentSAC(SACBase):
 
     def _window_states(self, batch: SequenceReplayBufferSamples) -> WindowStates:
         """Seed each window's LSTMs (stored states or zeros) and warm them on the burn-in prefix."""
-        n_windows = batch.observations.shape[0]
+        n_windows = observation_batch_shape(batch.observations, 1)[0]
         seeds = self.policy.initial_state(n_windows) if batch.hidden_states is None else RecurrentStates.unpack(batch.hidden_states)
         burn_in_obs, burn_in_lengths = batch.burn_in_observations, batch.burn_in_lengths
         actor = self.actor.warm_up(burn_in_obs, burn_in_lengths, seeds.actor)
@@ -403,6 +433,11 @@ class RecurrentSAC(SACBase):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+    def _get_policy_from_name(self, policy_name: str) -> Type[BasePolicy]:
+        if policy_name not in self.policy_aliases:
+            raise ValueError(f"Policy {policy_name} unknown: {type(self).__name__} offers {', '.join(self.policy_aliases)}")
+        return self.policy_aliases[policy_name]
 
     def _excluded_save_params(self) -> List[str]:
         return super()._excluded_save_params() + ["_next_lstm_states"]
