@@ -16,6 +16,7 @@ From the command line, for the paper's env: ``python -m slgail_paper.demonstrati
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -27,6 +28,7 @@ import gymnasium as gym
 import numpy as np
 from imitation.data import rollout
 from imitation.data.wrappers import RolloutInfoWrapper
+from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_slgail.common.vec_normalize import frozen_vec_normalize
@@ -132,20 +134,39 @@ def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gy
     return target
 
 
-def load_demonstrations(source: str | os.PathLike | Sequence, env: gym.Env | Any | None = None) -> list:
+def load_demonstrations(source: str | os.PathLike | Sequence, env: gym.Env | Any | None = None,
+                        transpose_images: bool = False) -> list:
     """Load demonstrations from a folder (safely, see module docstring) or pass a sequence through.
 
     :param source: a folder written by :func:`save_demonstrations` / ``imitation.data.serialize.save``,
         or a sequence of ``Trajectory``
     :param env: if given (gym env or VecEnv), the set is checked against its spaces
+    :param transpose_images: when ``env``'s observations are channel-first images ``(C, H, W)`` (SB3's
+        ``VecTransposeImage``) and the demonstrations' are the channel-last ``(H, W, C)`` of the env they
+        were recorded on, transpose them to channel-first (what the SB3 model sees)
     :raises DemonstrationError: missing/corrupt folder, wrong shapes or spaces, non-finite values
     """
     if isinstance(source, (str, os.PathLike)):
         trajectories = _read_folder(Path(source))
     else:
         trajectories = list(source)
+    if transpose_images:
+        trajectories = [_channel_first(t, getattr(env, "observation_space", None)) for t in trajectories]
     validate_demonstrations(trajectories, env, name=str(source) if isinstance(source, (str, os.PathLike)) else "demonstrations")
     return trajectories
+
+
+def _channel_first(trajectory: Any, observation_space: Any) -> Any:
+    """``trajectory`` with channel-last image observations ``(T + 1, H, W, C)`` transposed to the channel-first
+    ``(T + 1, C, H, W)`` of ``observation_space`` (as ``VecTransposeImage`` does); unchanged otherwise."""
+    obs = np.asarray(trajectory.obs)
+    if not (isinstance(observation_space, gym.spaces.Box) and is_image_space(observation_space, check_channels=True)
+            and is_image_space_channels_first(observation_space)):
+        return trajectory
+    channels, height, width = observation_space.shape
+    if obs.shape[1:] != (height, width, channels) or obs.shape[1:] == observation_space.shape:
+        return trajectory
+    return dataclasses.replace(trajectory, obs=np.ascontiguousarray(np.transpose(obs, (0, 3, 1, 2))))
 
 
 def _read_folder(path: Path) -> list:

@@ -142,7 +142,7 @@ class AdversarialReward:
         """
         n = len(generator.actions)
         expert = self.sample_expert(n)
-        logits = self.logits(*(th.cat([e, g.reshape(e.shape)]) for e, g in zip(expert, generator)))
+        logits = self.logits(*(th.cat([e, g.reshape(e.shape).to(e.dtype)]) for e, g in zip(expert, generator)))
         loss = F.binary_cross_entropy_with_logits(logits, self._labels(n))
         penalty = None
         if self.gradient_penalty > 0:
@@ -174,10 +174,16 @@ class AdversarialReward:
 
     def _gradient_penalty(self, expert: ExpertBatch, generator: ExpertBatch) -> th.Tensor:
         """(‖∇f‖ − 1)² at random interpolates of the expert and generator (s, a, s') (WGAN-GP / DAC)."""
-        mix = th.rand(len(expert.actions), 1, device=self.device)
-        parts = [(mix * e + (1 - mix) * g).requires_grad_(True)
+        mix = th.rand(len(expert.actions), device=self.device)
+        parts = [(_per_row(mix, e) * e + (1 - _per_row(mix, e)) * g.reshape(e.shape)).requires_grad_(True)
                  for e, g in zip(expert[:3], generator[:3])]
         logits = self.logits(*parts, generator.dones)
         grads = th.autograd.grad(logits.sum(), parts, create_graph=True, allow_unused=True)
-        norm = th.cat([g for g in grads if g is not None], dim=1).norm(dim=1)
+        # ‖∇f‖ over every input dimension of a row: observations of any shape, actions, next observations.
+        norm = th.cat([g.flatten(start_dim=1) for g in grads if g is not None], dim=1).norm(dim=1)
         return ((norm - 1.0) ** 2).mean()
+
+
+def _per_row(weights: th.Tensor, like: th.Tensor) -> th.Tensor:
+    """``weights`` ``(B,)`` shaped ``(B, 1, …, 1)`` to broadcast over the rows of ``like`` (any number of dims)."""
+    return weights.reshape(-1, *([1] * (like.ndim - 1)))

@@ -8,6 +8,7 @@ from typing import Any, Sequence
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 
 try:
     from imitation.rewards.reward_nets import BasicRewardNet, RewardNet
@@ -95,6 +96,10 @@ class AdversarialImitationMixin:
 
     # ---------------------------------------------------------------- set-up
     def _setup_model(self) -> None:
+        if not isinstance(self.observation_space, spaces.Box):
+            raise ValueError(f"{type(self).__name__}'s discriminator (an imitation RewardNet) takes Box observations (vectors, "
+                             f"matrices, images), not {type(self.observation_space).__name__}: flatten Dict observations "
+                             "with gymnasium.wrappers.FlattenObservation")
         super()._setup_model()  # type: ignore[misc]
         net = self.reward_net
         if net is None:
@@ -113,7 +118,7 @@ class AdversarialImitationMixin:
         """Read and validate the demonstrations against the env's spaces (clear errors, before training)."""
         if self.demonstrations is None:
             raise DemonstrationError(f"{type(self).__name__} needs demonstrations=... (a folder or a sequence of Trajectory)")
-        trajectories = load_demonstrations(self.demonstrations, self._spaces_holder())
+        trajectories = load_demonstrations(self.demonstrations, self._spaces_holder(), transpose_images=True)
         flat = flatten_transitions(trajectories)
         low, high = self.action_space.low, self.action_space.high
         flat["acts"] = self.policy.scale_action(np.clip(flat["acts"], low, high)).astype(np.float32)
@@ -176,8 +181,8 @@ class AdversarialImitationMixin:
 
     def _as_generator_batch(self, batch: Any) -> ExpertBatch | None:
         """The sampled batch as the discriminator's generator sample, if it is one (flat, right size)."""
-        if not isinstance(batch.observations, th.Tensor) or batch.observations.ndim != 2:
-            return None  # windows of a sequence buffer, or dict observations
+        if not isinstance(batch.observations, th.Tensor) or batch.actions.ndim != 2:
+            return None  # windows of a sequence buffer ((n, T, action_dim) actions), or dict observations
         if len(batch.actions) != self.disc_batch_size:
             return None
         return ExpertBatch(batch.observations, batch.actions, batch.next_observations, batch.dones.reshape(-1))
