@@ -23,6 +23,7 @@ this package (rl-zoo integration, checkpoints, the paper experiment) call the fu
 from __future__ import annotations
 
 import base64
+import io
 import json
 import os
 import pickle
@@ -53,6 +54,8 @@ __all__ = [
 ]
 
 PathLike = Union[str, os.PathLike]
+PathOrFile = Union[str, os.PathLike, io.BufferedIOBase]
+"""A path, or a file open for binary reading (SB3's ``load`` accepts both)."""
 
 DISCRIMINATOR_ENTRY = "adversarial.reward_net.pth"
 """The zip entry only the GAIL algorithms (SACGAIL, SLGAIL) write."""
@@ -115,11 +118,28 @@ def _require_file(path: Path, what: str) -> None:
         raise BadFileError(f"{path}: {what} path is not a file")
 
 
-def _zip_metadata(path: Path) -> Dict[str, Any]:
-    """The zip's entry names and its parsed ``data`` JSON (nothing unpickled); a BadFileError if corrupt."""
-    _require_file(path, "model")
+def _is_file_object(source: Any) -> bool:
+    return isinstance(source, io.IOBase) or (hasattr(source, "read") and hasattr(source, "seek"))
+
+
+def _name(source: Any) -> Any:
+    """How an error names ``source``: its path, or an open file's name (``repr`` if it has none)."""
+    if not _is_file_object(source):
+        return source
+    name = getattr(source, "name", None)
+    return name if isinstance(name, str) else repr(source)
+
+
+def _zip_metadata(source: Union[Path, io.BufferedIOBase]) -> Dict[str, Any]:
+    """The zip's entry names and its parsed ``data`` JSON (nothing unpickled); a BadFileError if corrupt.
+    An open file is read from its current position and left there."""
+    path = _name(source)
+    if _is_file_object(source):
+        start = source.tell()
+    else:
+        _require_file(source, "model")
     try:
-        with zipfile.ZipFile(path) as archive:
+        with zipfile.ZipFile(source) as archive:
             bad_entry = archive.testzip()
             if bad_entry is not None:
                 raise BadFileError(f"{path}: corrupt model zip (entry {bad_entry!r} fails its CRC check)")
@@ -138,6 +158,9 @@ def _zip_metadata(path: Path) -> Dict[str, Any]:
         raise BadFileError(f"{path}: corrupt model zip (its 'data' entry is not valid JSON: {exc})") from exc
     except (OSError, EOFError, zipfile.LargeZipFile, ValueError, zlib.error) as exc:  # e.g. a zip cut inside an entry
         raise BadFileError(f"{path}: truncated or corrupt model zip ({type(exc).__name__}: {exc})") from exc
+    finally:
+        if _is_file_object(source):
+            source.seek(start)  # SB3 reads the file next, from where its caller left it
     if not isinstance(data, dict):
         raise BadFileError(f"{path}: corrupt model zip (its 'data' entry is not a JSON object)")
     return {"names": names, "data": data}
@@ -188,18 +211,19 @@ def _known_algorithms() -> Dict[str, Type[BaseAlgorithm]]:
     return known
 
 
-def check_model_file(path: PathLike, algorithm: Type[BaseAlgorithm]) -> None:
+def check_model_file(path: PathOrFile, algorithm: Type[BaseAlgorithm]) -> None:
     """Check an SB3 model zip before loading it as ``algorithm``, without unpickling anything.
 
-    :param path: the ``.zip``
+    :param path: the ``.zip``, or a file open for binary reading (left at its position)
     :param algorithm: the class that will load it
     :raises BadFileError: missing, not a zip, truncated or corrupt (CRC), no or bad ``data`` entry, or
         saved by another algorithm: its policy class is not one of ``algorithm.policy_aliases`` but
         another registered algorithm's (:data:`sb3_slgail.registry.ALGORITHMS`), or it holds a
         discriminator and ``algorithm`` is no GAIL algorithm, or the other way round
     """
-    path = Path(path)
-    metadata = _zip_metadata(path)
+    source = path if _is_file_object(path) else Path(path)
+    path = _name(source)
+    metadata = _zip_metadata(source)
     policy = saved_policy_name(metadata["data"])
     adversarial = DISCRIMINATOR_ENTRY in metadata["names"]
     known = _known_algorithms()
@@ -226,35 +250,41 @@ def _describe_load_error(path: Path, algorithm: Type[BaseAlgorithm], exc: Except
     return BadFileError(f"{path}: cannot load as {algorithm.__name__} ({type(exc).__name__}: {message})")
 
 
-def load_model(algorithm: Type[BaseAlgorithm], path: PathLike, env: Any = None, **kwargs: Any) -> BaseAlgorithm:
+def load_model(algorithm: Type[BaseAlgorithm], path: PathOrFile, env: Any = None, **kwargs: Any) -> BaseAlgorithm:
     """``algorithm.load(path, env, **kwargs)`` with :func:`check_model_file` first and clear errors after.
 
     A model whose spaces differ from ``env``'s gives "a model for another env" with both spaces.
 
     :param algorithm: the SB3 algorithm class
-    :param path: the model ``.zip``
+    :param path: the model ``.zip``, or a file open for binary reading (``io.BufferedIOBase``), as SB3's ``load``
     :param env: the env to attach (its spaces are checked against the model's), or ``None``
     :param kwargs: passed to ``algorithm.load`` (``device``, ``custom_objects``, hyperparameters, ...)
     :raises BadFileError: naming the file and the problem
     """
-    path = Path(path)
-    if path.suffix == "" and not path.exists() and path.with_suffix(".zip").exists():
-        path = path.with_suffix(".zip")  # SB3 adds the suffix too
+    if not _is_file_object(path):
+        path = Path(path)
+        if path.suffix == "" and not path.exists() and path.with_suffix(".zip").exists():
+            path = path.with_suffix(".zip")  # SB3 adds the suffix too
     check_model_file(path, algorithm)
     try:
         return algorithm.load(path, env=env, **kwargs)
     except Exception as exc:  # SB3 raises many kinds on a bad file; name the file
-        raise _describe_load_error(path, algorithm, exc) from exc
+        raise _describe_load_error(_name(path), algorithm, exc) from exc
 
 
 # ------------------------------------------------------------------------------------------ pickles
 
 
-def _unpickle(path: Path, what: str) -> Any:
-    """Unpickle a file SB3 wrote (a trusted file: pickles can run code), naming it in any error."""
-    _require_file(path, what)
+def _unpickle(source: Union[Path, io.BufferedIOBase], what: str) -> Any:
+    """Unpickle a file SB3 wrote (a trusted file: pickles can run code), naming it in any error; a path
+    or a file open for binary reading."""
+    path = _name(source)
+    if not _is_file_object(source):
+        _require_file(source, what)
     try:
-        with open(path, "rb") as file:
+        if _is_file_object(source):
+            return pickle.load(source)
+        with open(source, "rb") as file:
             return pickle.load(file)
     except (pickle.UnpicklingError, EOFError) as exc:
         raise BadFileError(f"{path}: truncated or corrupt {what} file ({type(exc).__name__}: {exc})") from exc
@@ -262,24 +292,29 @@ def _unpickle(path: Path, what: str) -> Any:
         raise BadFileError(f"{path}: cannot read the {what} file ({type(exc).__name__}: {exc})") from exc
 
 
-def load_replay_buffer(model: OffPolicyAlgorithm, path: PathLike, truncate_last_traj: bool = True) -> None:
+def load_replay_buffer(model: OffPolicyAlgorithm, path: PathOrFile, truncate_last_traj: bool = True) -> None:
     """``model.load_replay_buffer(path)`` as SB3 does it, with the buffer checked against the model.
 
     :param model: the off-policy model that gets the buffer
-    :param path: the replay buffer ``.pkl`` (a pickle: load only files you trust)
+    :param path: the replay buffer ``.pkl`` (a pickle: load only files you trust), or a file open for
+        binary reading (``io.BufferedIOBase``), as SB3's ``load_replay_buffer``
     :param truncate_last_traj: passed to SB3 (``HerReplayBuffer`` only)
     :raises BadFileError: missing, truncated or corrupt, not a replay buffer, another buffer class than
         the model's ``replay_buffer_class``, or filled in another env (spaces or number of envs differ);
         the model then keeps its previous buffer
     """
-    path = Path(path)
-    if path.suffix == "" and not path.exists():
-        path = path.with_suffix(".pkl")  # SB3 adds the suffix too
+    if not _is_file_object(path):
+        path = Path(path)
+        if path.suffix == "" and not path.exists():
+            path = path.with_suffix(".pkl")  # SB3 adds the suffix too
     _load_checked_replay_buffer(model, path, truncate_last_traj)
 
 
-def _load_checked_replay_buffer(model: OffPolicyAlgorithm, path: Path, truncate_last_traj: bool) -> None:
-    buffer = _unpickle(path, "replay buffer")
+def _load_checked_replay_buffer(
+    model: OffPolicyAlgorithm, source: Union[Path, io.BufferedIOBase], truncate_last_traj: bool
+) -> None:
+    buffer = _unpickle(source, "replay buffer")
+    path = _name(source)
     expected = getattr(model, "replay_buffer_class", None) or ReplayBuffer
     if not isinstance(buffer, ReplayBuffer):
         raise BadFileError(f"{path}: not a replay buffer (it holds a {type(buffer).__name__})")
