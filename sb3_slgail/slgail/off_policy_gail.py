@@ -121,7 +121,8 @@ class AdversarialImitationMixin:
         trajectories = load_demonstrations(self.demonstrations, self._spaces_holder(), transpose_images=True)
         flat = flatten_transitions(trajectories)
         low, high = self.action_space.low, self.action_space.high
-        flat["acts"] = self.policy.scale_action(np.clip(flat["acts"], low, high)).astype(np.float32)
+        scaled = self.policy.scale_action(np.clip(flat["acts"], low, high))
+        flat["acts"] = scaled.reshape(len(scaled), -1).astype(np.float32)  # (N, action_dim), as SB3's buffers store them
         self.adversarial.expert = flat
 
     def _spaces_holder(self) -> Any:
