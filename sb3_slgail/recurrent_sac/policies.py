@@ -331,7 +331,10 @@ class MlpLstmPolicy(SACPolicy):
         if use_sde:
             raise ValueError("MlpLstmPolicy does not support gSDE (use_sde=True)")
         if not isinstance(observation_space, (spaces.Box, spaces.Dict)):
-            raise ValueError(f"{type(self).__name__} needs a Box or Dict observation space, got {observation_space}")
+            raise ValueError(
+                f"{type(self).__name__} needs a Box observation space (or a Dict one, with MultiInputLstmPolicy), "
+                f"got {observation_space}"
+            )
         if isinstance(observation_space, spaces.Dict) and features_extractor_class is FlattenExtractor:
             raise ValueError(f"{type(self).__name__} cannot flatten a Dict observation space: use MultiInputLstmPolicy")
         if lstm_hidden_size < 1 or n_lstm_layers < 1:
