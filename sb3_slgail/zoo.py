@@ -21,6 +21,8 @@ with these extensions (rl_zoo3 2.2.1 lacks them):
 * ``--save-freq`` checkpoints are written by :class:`~sb3_slgail.callbacks.AtomicCheckpointCallback`:
   model, replay buffer and VecNormalize statistics together, atomically (a kill at any moment leaves
   the previous checkpoint whole), the replay buffer of the newest checkpoint only;
+* a callback of the config's ``callback:`` list with a ``set_run_folder(path)`` method is given the run
+  folder before training (to write its files, e.g. a learning curve, there);
 * ``-i logs/<algo>/<env>_<n>/rl_model_<N>_steps.zip`` *resumes* that run: the checkpoint's model,
   replay buffer and VecNormalize statistics, the step counter continued (``reset_num_timesteps=False``)
   up to the run's ``n_timesteps`` (``-n``) in all, so learning-rate schedules go on where they were.
@@ -339,7 +341,14 @@ class ZooExperimentManager(ExperimentManager):
     # -------------------------------------------------------------------------------------- checkpoints, resume
 
     def create_callbacks(self) -> None:
-        """rl_zoo3's callbacks, with :class:`AtomicCheckpointCallback` instead of SB3's CheckpointCallback."""
+        """rl_zoo3's callbacks, with :class:`AtomicCheckpointCallback` instead of SB3's CheckpointCallback.
+
+        A callback of the config's ``callback:`` list with a ``set_run_folder(path)`` method is given the
+        run folder (``logs/<algo>/<env>_<N>``) before training starts, to write its files there.
+        """
+        for callback in self.callbacks:
+            if callable(getattr(callback, "set_run_folder", None)):
+                callback.set_run_folder(self.save_path)
         save_freq = self.save_freq
         with _swapped(self, "save_freq", -1):
             super().create_callbacks()

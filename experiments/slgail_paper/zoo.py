@@ -8,6 +8,7 @@ Gymnasium 1.x registers an env package's ids only when the package is imported (
 
 from __future__ import annotations
 
+import sys
 from typing import Any, Dict, Optional, Sequence
 
 import rl_zoo3.utils
@@ -18,7 +19,10 @@ from phantom_omni.registration import DENV_ID, DFENV_ID
 from phantom_omni.wrappers import split_legacy_env_kwargs
 from sb3_slgail import zoo
 
-__all__ = ["train", "enjoy"]
+__all__ = ["train", "enjoy", "TRAIN_COMMAND"]
+
+TRAIN_COMMAND = (sys.executable, "-c", "import sys; from slgail_paper.zoo import train; train(sys.argv[1:])")
+"""The command line of :func:`train` in a child process (``python train.py`` without the file): append its arguments."""
 
 
 def train(argv: Optional[Sequence[str]] = None) -> None:

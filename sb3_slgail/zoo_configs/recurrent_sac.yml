@@ -3,12 +3,11 @@
 # Phantom Omni entries: the paper's Table A2 — actor lr 3e-4, critic lr 3e-3 (qf_learning_rate),
 # α lr 3e-4 (ent_coef_learning_rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256
 # (transitions: 256 / sequence_length windows), LSTM hidden 128, 1 layer.
-# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
-# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
-# training only: evaluation (python -m slgail_paper.evaluate) always uses the paper protocol.
-# RecurrentSAC keeps reward negative_distance (DFENV AAE 5.3/4.8/3.1 mm at 100k, one seed): with SB3 SAC's
-# winner, reward exp, it started tracking only between 40k and 50k steps (50k: 13.1/20.0/10.9 mm vs
-# 9.0/7.4/3.3 mm with negative_distance, one seed each).
+# The training episodes (500 steps from random reference phases, started near the reference, a quarter
+# started as the protocol does), the reward reading, VecNormalize on observations only and gamma 0.98
+# shape training only: evaluation (python -m slgail_paper.evaluate) always uses the paper's protocol.
+# How they were chosen: benchmarks/results/recipe/ (this entry is its variant
+# recurrent_sac/vecnorm_negdist_short_pstart, the shipped SAC-LSTM's).
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 3e5
   policy: 'MlpLstmPolicy'
@@ -22,6 +21,7 @@ PhantomOmniTracking-v0: &phantom
         random_reference_phase: true
         start_near_reference: true
         initial_noise: 0.05
+        protocol_start_probability: 0.25
   gamma: 0.98
   learning_rate: !!float 3e-4
   qf_learning_rate: !!float 3e-3

@@ -2,10 +2,10 @@
 #
 # Phantom Omni entries: the paper's Table A2 — lr 3e-4 for actor, critic and α (SB3's SAC has a single
 # learning rate; RecurrentSAC has separate ones), tau 0.005, buffer 1e6, learning_starts 5000, batch 256.
-# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
-# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_exp_short: DFENV AAE 2.8/2.5/2.0 mm
-# at 50k steps, median of 3 seeds, vs 12.9/15.9/12.2 mm with reward negative_distance); they shape
-# training only: evaluation (python -m slgail_paper.evaluate) always uses the paper protocol.
+# The training episodes (500 steps from random reference phases, started near the reference), the
+# reward reading, VecNormalize on observations only and gamma 0.98 shape training only: evaluation
+# (python -m slgail_paper.evaluate) always uses the paper's protocol. How they were chosen:
+# benchmarks/results/recipe/ (this entry is its variant sac/vecnorm_exp_short, the shipped SAC's).
 # DivergenceCallback stops training at the first NaN/inf (observation, action, reward or loss), naming
 # the step; our own algorithms check that themselves.
 PhantomOmniTracking-v0: &phantom

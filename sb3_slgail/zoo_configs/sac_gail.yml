@@ -2,9 +2,10 @@
 #
 # Phantom Omni entries: the paper's Table A2 — lr 3e-4 for actor, critic and α (SB3's SAC has a single
 # learning rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256, discriminator lr 1e-3.
-# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
-# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short); they shape
-# training only: evaluation (python -m slgail_paper.evaluate) always uses the paper protocol.
+# The training episodes (500 steps from random reference phases, started near the reference, a quarter
+# started as the protocol does), VecNormalize on observations only and gamma 0.98 shape training only:
+# evaluation (python -m slgail_paper.evaluate) always uses the paper's protocol. How they were chosen:
+# benchmarks/results/recipe/ (this entry is its variant sac_gail/vecnorm_negdist_short_pstart, the shipped SAC-GAIL's).
 # The env reward is never learned from here (only logged and used by the learning curves); it is
 # RecurrentSAC's (the expert's), so SL-GAIL's and SAC-LSTM's curves share one scale.
 #
@@ -23,6 +24,7 @@ PhantomOmniTracking-v0: &phantom
         random_reference_phase: true
         start_near_reference: true
         initial_noise: 0.05
+        protocol_start_probability: 0.25
   gamma: 0.98
   learning_rate: !!float 3e-4
   tau: 0.005
@@ -36,9 +38,7 @@ PhantomOmniTracking-v0: &phantom
   disc_batch_size: 256
   n_disc_updates: 1
   disc_train_freq: 1
-  # Gradient penalty λ = 10 (WGAN-GP/DAC) on the plant: SL-GAIL from 20 RecurrentSAC demonstration
-  # episodes, 45k steps, one seed each: DFENV AAE 7.6 / 6.1 / 5.7 mm with it, 12.5 / 8.0 / 9.2 mm without
-  # (benchmarks/results/recipe/, tags _rsac_gp10 and _rsac_gp0).
+  # Gradient penalty λ = 10 (WGAN-GP/DAC) on the discriminator: see benchmarks/results/recipe/.
   gradient_penalty: 10.0
   reward_form: 'logit'
 

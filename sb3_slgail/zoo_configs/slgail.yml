@@ -3,11 +3,10 @@
 # Phantom Omni entries: the paper's Table A2 — actor lr 3e-4, critic lr 3e-3 (qf_learning_rate),
 # α lr 3e-4 (ent_coef_learning_rate), tau 0.005, buffer 1e6, learning_starts 5000, batch 256,
 # LSTM hidden 128, 1 layer, discriminator lr 1e-3.
-# The env settings (env_kwargs, env_wrapper, VecNormalize on observations only, gamma 0.98) come from the
-# training-recipe ablation (benchmarks/results/recipe/, config vecnorm_negdist_short_pstart: a quarter
-# of the 500-step episodes start as the protocol does, which the shipped SL-GAIL was trained with;
-# 3 seeds at 60k, median DFENV AAE 5.6 / 5.0 / 4.0 mm); they shape training only: evaluation
-# (python -m slgail_paper.evaluate) always uses the paper protocol.
+# The training episodes (500 steps from random reference phases, started near the reference, a quarter
+# started as the protocol does), VecNormalize on observations only and gamma 0.98 shape training only:
+# evaluation (python -m slgail_paper.evaluate) always uses the paper's protocol. How they were chosen:
+# benchmarks/results/recipe/ (this entry is its variant slgail/vecnorm_negdist_short_pstart, the shipped SL-GAIL's).
 # The env reward is never learned from here (only logged and used by the learning curves); it is
 # RecurrentSAC's (the expert's), so SL-GAIL's and SAC-LSTM's curves share one scale.
 #
@@ -46,9 +45,7 @@ PhantomOmniTracking-v0: &phantom
   disc_batch_size: 256
   n_disc_updates: 1
   disc_train_freq: 1
-  # Gradient penalty λ = 10 (WGAN-GP/DAC) on the plant: SL-GAIL from 20 RecurrentSAC demonstration
-  # episodes, 45k steps, one seed each: DFENV AAE 7.6 / 6.1 / 5.7 mm with it, 12.5 / 8.0 / 9.2 mm without
-  # (benchmarks/results/recipe/, tags _rsac_gp10 and _rsac_gp0).
+  # Gradient penalty λ = 10 (WGAN-GP/DAC) on the discriminator: see benchmarks/results/recipe/.
   gradient_penalty: 10.0
   reward_form: 'logit'
 

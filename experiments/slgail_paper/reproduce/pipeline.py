@@ -31,12 +31,11 @@ from typing import Callable, Sequence
 
 from sb3_slgail.checkpoints import latest_checkpoint
 from slgail_paper.reproduce.budgets import ALGORITHMS, GAIL_ALGORITHMS, Budget
+from slgail_paper.zoo import TRAIN_COMMAND
 
 __all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "stage_wall_times", "StageError"]
 
 ENV_ID = "PhantomOmniTracking-v0"
-
-_TRAIN = "import sys; from slgail_paper.zoo import train; train(sys.argv[1:])"
 
 
 class StageError(RuntimeError):
@@ -94,7 +93,7 @@ def _train_stage(root: Path, algo: str, seed: int, budget: Budget) -> Stage:
     params = budget.zoo_params(algo)
     if algo in GAIL_ALGORITHMS:
         params.append(f"demonstrations:'{(root / 'demos' / f'seed{seed}').resolve()}'")
-    command = [sys.executable, "-c", _TRAIN, "--algo", algo, "--env", ENV_ID, "-n", str(budget.timesteps[algo]),
+    command = [*TRAIN_COMMAND, "--algo", algo, "--env", ENV_ID, "-n", str(budget.timesteps[algo]),
                "--seed", str(seed), "-f", str((root / "runs" / f"seed{seed}").resolve()), "--num-threads", "1",
                "--eval-freq", str(budget.eval_freq), "--eval-episodes", str(budget.eval_episodes),
                "--log-interval", "-1", "--save-freq", str(budget.save_freq)]

@@ -1,0 +1,220 @@
+"""The one training path for ablations: zoo-config variants (``slgail_paper.sweep``, ``benchmarks/recipe.py``)
+trained by ``train.py``, scored by :class:`slgail_paper.protocol_callback.ProtocolEvalCallback`."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+from phantom_omni.wrappers import TrainingStarts
+from sb3_slgail.registry import algorithm_class
+from sb3_slgail.zoo import ZOO_KEYS, constructor_arguments
+from slgail_paper import sweep
+from slgail_paper.agents import load_agent
+from slgail_paper.protocol_callback import CURVE_FILE, ProtocolEvalCallback, read_curve
+
+ROOT = Path(__file__).resolve().parent.parent
+VARIANTS = sweep.load_variants(ROOT / "benchmarks" / "recipe_variants.yml")
+TINY = ["learning_starts:100", "buffer_size:10000"]
+
+
+@pytest.fixture(scope="module")
+def recipe():
+    spec = importlib.util.spec_from_file_location("recipe_sweep", ROOT / "benchmarks" / "recipe.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["recipe_sweep"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+# ------------------------------------------------------------------------------------------------ variants
+
+def test_a_variant_changes_keys_and_merges_env_kwargs_and_the_wrapper_options():
+    entry = {"gamma": 0.98, "env_kwargs": {"reward": "exp", "max_episode_steps": 500},
+             "env_wrapper": [{sweep.TRAINING_STARTS: {"initial_noise": 0.05, "start_near_reference": True}}]}
+    out = sweep.apply_variant(entry, {"gamma": 0.9, "env_kwargs": {"reward": "negative_distance", "max_episode_steps": None},
+                                      "training_starts": {"initial_noise": None, "protocol_start_probability": 0.25}})
+    assert out["gamma"] == 0.9
+    assert out["env_kwargs"] == {"reward": "negative_distance"}
+    assert out["env_wrapper"] == [{sweep.TRAINING_STARTS: {"start_near_reference": True, "protocol_start_probability": 0.25}}]
+    assert entry["env_kwargs"]["max_episode_steps"] == 500  # the base entry is not modified
+    assert "env_wrapper" not in sweep.apply_variant(entry, {"training_starts": None})
+    added = sweep.apply_variant({"gamma": 0.9}, {"training_starts": {"initial_noise": 0.1}, "gamma": None})
+    assert added == {"env_wrapper": [{sweep.TRAINING_STARTS: {"initial_noise": 0.1}}]}
+
+
+def test_the_empty_variant_is_the_packaged_config_plus_the_curve():
+    entry = sweep.variant_config("sac", "vecnorm_exp_short", VARIANTS, eval_freq=5000)
+    packaged = sweep.zoo_entry("sac")
+    assert {k: v for k, v in entry.items() if k != "callback"} == {k: v for k, v in packaged.items() if k != "callback"}
+    assert entry["callback"][-1] == {"slgail_paper.protocol_callback.ProtocolEvalCallback": {"eval_freq": 5000}}
+    assert entry["callback"][:-1] == packaged["callback"]  # DivergenceCallback kept
+
+
+def test_a_variant_trained_from_another_start_is_scored_from_it():
+    entry = sweep.variant_config("sac", "vecnorm_negdist_short_pstart_flip3", VARIANTS, eval_freq=1000)
+    assert entry["callback"][-1]["slgail_paper.protocol_callback.ProtocolEvalCallback"]["initial_theta"] == [0.3, 0.3, -0.8]
+
+
+@pytest.mark.parametrize("algo,variant", [(a, v) for a, entries in VARIANTS.items() for v in entries])
+def test_every_variant_is_a_config_the_zoo_and_the_env_accept(algo, variant):
+    entry = sweep.variant_config(algo, variant, VARIANTS, eval_freq=1000)
+    unknown = set(entry) - constructor_arguments(algorithm_class(algo)) - ZOO_KEYS
+    assert not unknown, f"{algo}/{variant}: keys the zoo would refuse: {unknown}"
+    env = gym.make("PhantomOmniTracking-v0", **(entry.get("env_kwargs") or {}))
+    starts = sweep.training_starts_options(entry)
+    if starts is not None:
+        env = TrainingStarts(env, **starts)
+    env.reset(seed=0)
+    env.close()
+
+
+def test_bad_variants_are_named(tmp_path, recipe, capsys):
+    with pytest.raises(ValueError, match="'nope'.*known"):
+        sweep.variant_config("sac", "nope", VARIANTS, 1000)
+    with pytest.raises(ValueError, match="algorithm 'ppo'"):
+        sweep.variant_config("ppo", "x", VARIANTS, 1000)
+    bad = tmp_path / "v.yml"
+    bad.write_text("sac: [1, 2]\n")
+    with pytest.raises(ValueError, match="must map each variant"):
+        sweep.load_variants(bad)
+    bad.write_text("sac: {a: 1\n")
+    with pytest.raises(ValueError, match="not valid YAML"):
+        sweep.load_variants(bad)
+    with pytest.raises(SystemExit, match="no_such_variant"):
+        recipe.main(["run", "--variants", "no_such_variant"])
+    with pytest.raises(SystemExit, match="--tag"):
+        recipe.main(["run", "--variants", "vecnorm_exp_short", "--params", "gamma:0.9"])
+    with pytest.raises(SystemExit, match="--demonstrations"):
+        recipe.main(["run", "--algo", "slgail", "--variants", "vecnorm_negdist_short", "--logs", str(tmp_path)])
+
+
+def test_config_prints_the_zoo_config_a_variant_trains_with(recipe, capsys):
+    recipe.main(["config", "recurrent_sac", "vecnorm_exp_short"])
+    printed = yaml.safe_load(capsys.readouterr().out)["PhantomOmniTracking-v0"]
+    assert printed["env_kwargs"]["reward"] == "exp" and printed["policy"] == "MlpLstmPolicy"
+    assert "protocol_start_probability" not in printed["env_wrapper"][0][sweep.TRAINING_STARTS]
+
+
+# ------------------------------------------------------------------------------------------------ the callback
+
+def test_the_callback_scores_the_policy_on_its_schedule_and_after_the_last_update(tmp_path):
+    from stable_baselines3 import SAC
+
+    model = SAC("MlpPolicy", gym.make("PhantomOmniTracking-v0", max_episode_steps=100), learning_starts=50,
+                buffer_size=1000, batch_size=16, seed=0)
+    callback = ProtocolEvalCallback(eval_freq=60, log_path=str(tmp_path), final_seeds=(0, 1), verbose=0)
+    model.learn(150, callback=callback)
+    record = read_curve(tmp_path)
+    assert [p["step"] for p in record["curve"]] == [60, 120, 150]
+    assert record["complete"] and record["start_step"] == 0
+    assert set(record["final"]) == {"DFENV", "DENV"} and record["final"]["DENV"]["seeds"] == [0, 1]
+    point = record["curve"][-1]
+    assert np.allclose(point["aae"], record["final"]["DFENV"]["aae"]["per_seed"][0])  # the final model, same start
+    assert record["env_kwargs"] == {}  # the training env's gym.make arguments
+    assert all(len(p["aae"]) == 3 and p["aae"][0] > 0 for p in record["curve"])
+
+
+@pytest.mark.parametrize("kwargs,match", [({"eval_freq": 0}, "eval_freq"), ({"eval_freq": 1.5}, "eval_freq"),
+                                          ({"final_environments": ["XENV"]}, "XENV"), ({"seeds": []}, "seed")])
+def test_the_callback_refuses_bad_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ProtocolEvalCallback(**kwargs)
+
+
+def test_a_corrupt_or_missing_curve_is_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match=CURVE_FILE):
+        read_curve(tmp_path)
+    (tmp_path / CURVE_FILE).write_text("{not json")
+    with pytest.raises(ValueError, match="invalid JSON"):
+        read_curve(tmp_path)
+    (tmp_path / CURVE_FILE).write_text("[1, 2]")
+    with pytest.raises(ValueError, match="no 'curve'"):
+        read_curve(tmp_path)
+
+
+# ------------------------------------------------------------------------------------------------ end to end
+
+def test_a_sweep_trains_through_the_zoo_resumes_and_exports(recipe, tmp_path):
+    """Two budgets in a row: the second resumes the first run's last checkpoint (a new zoo run folder) and the
+    record joins both curves; the finished agent exports into the zoo layout and loads."""
+    logs, results = tmp_path / "logs", tmp_path / "results"
+    common = ["--results", str(results), "run", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds", "0",
+              "--eval-every", "300", "--params", *TINY, "--tag", "_t", "--logs", str(logs)]
+    recipe.main([*common[:2], *common[2:], "--steps", "600"])
+    run = sweep.SweepRun("sac", "vecnorm_exp_short", 0, logs, tag="_t")
+    (first,) = run.run_folders()
+    assert (first / CURVE_FILE).is_file()  # the zoo gave the callback its run folder
+    recipe.main([*common, "--steps", "900"])
+    record = json.loads((results / "sac_t__vecnorm_exp_short__seed0.json").read_text())
+    assert [p["step"] for p in record["curve"]] == [300, 600, 900]
+    assert record["resumed_at"] == [600] and record["complete"] and len(run.run_folders()) == 2
+    walls = [p["wall_time"] for p in record["curve"]]
+    assert walls == sorted(walls)
+    assert record["settings"]["params"] == TINY and "-n 900" in record["command"]
+    assert "| sac_t | vecnorm_exp_short | 900 | 1 |" in (results / "summary.md").read_text()
+    # Finished: a third call trains nothing.
+    recipe.main([*common, "--steps", "900"])
+    assert len(run.run_folders()) == 2
+
+    recipe.main(["--results", str(results), "export", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds", "0",
+                 "--steps", "900", "--tag", "_t", "--logs", str(logs), "--to", str(tmp_path / "agents")])
+    exported = tmp_path / "agents" / "sac" / "PhantomOmniTracking-v0_1"
+    assert (exported / "PhantomOmniTracking-v0" / "vecnormalize.pkl").is_file() and (exported / CURVE_FILE).is_file()
+    assert not list(exported.glob("rl_model_*"))
+    assert "python train.py --algo sac" in (exported / "command.txt").read_text()
+    agent = load_agent(f"sac:{exported}")
+    assert agent.vec_normalize_path == exported / "PhantomOmniTracking-v0" / "vecnormalize.pkl"
+    with pytest.raises(SystemExit, match="exists"):
+        recipe.main(["--results", str(results), "export", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds",
+                     "0", "--steps", "900", "--tag", "_t", "--logs", str(logs), "--to", str(tmp_path / "agents")])
+
+
+# ------------------------------------------------------------------------------------------------ report
+
+def _fake_run(algo: str, config: str, seed: int, aae_mm: float) -> dict:
+    point = lambda step, mm: {"step": step, "aae": [mm * 1e-3] * 3, "rmse": [2 * mm * 1e-3] * 3,  # noqa: E731
+                              "aat": [0.1] * 3, "wall_time": 10.0 * step}
+    return {"algo": algo, "config": config, "seed": seed, "complete": True, "budget": 2000,
+            "curve": [point(1000, 2 * aae_mm), point(2000, aae_mm)], "final": None}
+
+
+def test_report_tabulates_every_run_and_draws_one_row_per_family(tmp_path):
+    """Medians over seeds in the table and the curves; SAC, RecurrentSAC and GAIL runs each get a row of panels."""
+    from PIL import Image
+
+    runs = [("sac", "vecnorm_exp_short", 0, 3.0), ("sac", "vecnorm_exp_short", 1, 5.0), ("sac", "vecnorm_exp_short", 2, 4.0),
+            ("recurrent_sac", "vecnorm_negdist_short", 0, 6.0), ("slgail_rsac_gp10", "vecnorm_negdist_short", 0, 7.0)]
+    for algo, config, seed, mm in runs:
+        (tmp_path / f"{algo}__{config}__seed{seed}.json").write_text(json.dumps(_fake_run(algo, config, seed, mm)))
+    summary = sweep.report(tmp_path)
+    assert "| sac | vecnorm_exp_short | 2000 | 3 | 4.0 | 4.0 | 4.0 | 8.0 |" in summary
+    assert "| slgail_rsac_gp10 | vecnorm_negdist_short | 2000 | 1 | 7.0 |" in summary
+    width, height = Image.open(tmp_path / "curves.png").size
+    assert height > 0.4 * width  # three rows of panels, not one
+
+
+def test_summary_uses_the_final_models_evaluation(tmp_path):
+    run = _fake_run("sac", "vecnorm_exp_short", 0, 3.0)
+    run["final"] = {"DFENV": {k: {"mean": [v] * 3} for k, v in (("aae", 2.5e-3), ("rmse", 6e-3), ("aat", 0.2))},
+                    "DENV": {"aae": {"mean": [9e-3] * 3}}}
+    (tmp_path / "sac__vecnorm_exp_short__seed0.json").write_text(json.dumps(run))
+    assert "| sac | vecnorm_exp_short | 2000 | 1 | 2.5 | 2.5 | 2.5 | 6.0 | 6.0 | 6.0 | 0.20 |" in sweep.report(tmp_path)
+
+
+def test_the_committed_recipe_results_stay_readable(tmp_path):
+    """Every JSON the old harness wrote is a record the report reads (copied, so the committed summary stays)."""
+    committed = sorted((ROOT / "benchmarks" / "results" / "recipe").glob("*__*__seed*.json"))
+    assert len(committed) > 30
+    for path in committed:
+        (tmp_path / path.name).write_text(path.read_text())
+    summary = sweep.report(tmp_path)
+    assert summary.count("\n| ") - 1 == len({(json.loads(p.read_text())["algo"], json.loads(p.read_text())["config"])
+                                             for p in committed})
