@@ -3,6 +3,7 @@ trained by ``train.py``, scored by :class:`slgail_paper.protocol_callback.Protoc
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import json
 import sys
@@ -13,7 +14,6 @@ import numpy as np
 import pytest
 import yaml
 
-from phantom_omni.wrappers import TrainingStarts
 from sb3_slgail.registry import algorithm_class
 from sb3_slgail.zoo import ZOO_KEYS, constructor_arguments
 from slgail_paper import sweep
@@ -22,6 +22,7 @@ from slgail_paper.protocol_callback import CURVE_FILE, ProtocolEvalCallback, rea
 
 ROOT = Path(__file__).resolve().parent.parent
 VARIANTS = sweep.load_variants(ROOT / "benchmarks" / "recipe_variants.yml")
+GENERAL_VARIANTS = sweep.load_variants(ROOT / "benchmarks" / "general_variants.yml")
 TINY = ["learning_starts:100", "buffer_size:10000"]
 
 
@@ -63,17 +64,28 @@ def test_a_variant_trained_from_another_start_is_scored_from_it():
     assert entry["callback"][-1]["slgail_paper.protocol_callback.ProtocolEvalCallback"]["initial_theta"] == [0.3, 0.3, -0.8]
 
 
-@pytest.mark.parametrize("algo,variant", [(a, v) for a, entries in VARIANTS.items() for v in entries])
-def test_every_variant_is_a_config_the_zoo_and_the_env_accept(algo, variant):
-    entry = sweep.variant_config(algo, variant, VARIANTS, eval_freq=1000)
+@pytest.mark.parametrize("file,algo,variant", [(name, a, v) for name, variants in (("recipe", VARIANTS), ("general", GENERAL_VARIANTS))
+                                                for a, entries in variants.items() for v in entries])
+def test_every_variant_is_a_config_the_zoo_and_the_env_accept(file, algo, variant):
+    entry = sweep.variant_config(algo, variant, VARIANTS if file == "recipe" else GENERAL_VARIANTS, eval_freq=1000)
     unknown = set(entry) - constructor_arguments(algorithm_class(algo)) - ZOO_KEYS
     assert not unknown, f"{algo}/{variant}: keys the zoo would refuse: {unknown}"
     env = gym.make("PhantomOmniTracking-v0", **(entry.get("env_kwargs") or {}))
-    starts = sweep.training_starts_options(entry)
-    if starts is not None:
-        env = TrainingStarts(env, **starts)
+    for wrapper in entry.get("env_wrapper") or []:
+        (name, options), = (wrapper.items() if isinstance(wrapper, dict) else [(wrapper, {})])
+        module, cls = name.rsplit(".", 1)
+        env = getattr(importlib.import_module(module), cls)(env, **(options or {}))
     env.reset(seed=0)
+    env.step(env.action_space.sample())
     env.close()
+
+
+def test_a_variant_can_start_from_another_packaged_config_folder():
+    entry = sweep.variant_config("sac", "exp", GENERAL_VARIANTS, eval_freq=1000)
+    assert entry["env_kwargs"]["reward"] == "exp"
+    assert list(entry["env_wrapper"][0]) == ["phantom_omni.wrappers.RandomTasks"]
+    with pytest.raises(ValueError, match="no packaged zoo config"):
+        sweep.zoo_entry("sac", base="no_such_folder")
 
 
 def test_bad_variants_are_named(tmp_path, recipe, capsys):

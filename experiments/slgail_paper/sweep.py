@@ -77,9 +77,9 @@ def load_variants(path: str | os.PathLike) -> dict[str, dict[str, dict[str, Any]
     return variants
 
 
-def zoo_entry(algo: str, env_id: str = DFENV_ID) -> dict[str, Any]:
-    """The ``env_id`` entry of the packaged ``zoo_configs/<algo>.yml`` (YAML merge keys resolved)."""
-    path = ZOO_CONFIGS / f"{algo}.yml"
+def zoo_entry(algo: str, env_id: str = DFENV_ID, base: Optional[str] = None) -> dict[str, Any]:
+    """The ``env_id`` entry of the packaged ``zoo_configs/[<base>/]<algo>.yml`` (YAML merge keys resolved)."""
+    path = ZOO_CONFIGS / (base or "") / f"{algo}.yml"
     if not path.is_file():
         raise ValueError(f"no packaged zoo config for {algo!r} ({path})")
     entries = yaml.safe_load(path.read_text())
@@ -152,6 +152,9 @@ def variant_config(algo: str, variant: str, variants: Mapping[str, Mapping[str, 
                    env_id: str = DFENV_ID) -> dict[str, Any]:
     """The zoo entry a variant trains with, its protocol learning curve added.
 
+    A variant's ``base`` key picks another packaged config folder (``base: general``:
+    ``zoo_configs/general/<algo>.yml``) for :func:`apply_variant`'s changes.
+
     The curve is evaluated from the training's protocol start (``training_starts.initial_theta``) when
     the variant changes it, else from the paper's.
     """
@@ -159,7 +162,8 @@ def variant_config(algo: str, variant: str, variants: Mapping[str, Mapping[str, 
         raise ValueError(f"no variants for algorithm {algo!r}; known: {sorted(variants)}")
     if variant not in variants[algo]:
         raise ValueError(f"unknown variant {variant!r} of {algo}; known: {sorted(variants[algo])}")
-    entry = apply_variant(zoo_entry(algo, env_id), variants[algo][variant])
+    changes = dict(variants[algo][variant])
+    entry = apply_variant(zoo_entry(algo, env_id, changes.pop("base", None)), changes)
     starts = training_starts_options(entry) or {}
     curve: dict[str, Any] = {"eval_freq": int(eval_freq)}
     if "initial_theta" in starts:

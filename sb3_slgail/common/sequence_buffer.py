@@ -38,7 +38,7 @@ class SequenceReplayBuffer(ReplayBuffer):
     action, reward, done, timeout, episode start) plus ``4 * k * n_layers * hidden_size`` for the state
     (k = 2 for the actor's ``(h, c)``, 4 with a recurrent critic): 1 KiB per step for one 128-unit LSTM
     layer, so 1 GiB for a 1e6-step buffer. Sampling allocates only per batch; ``save_replay_buffer``
-    pickles the arrays without copying them (measured: ``benchmarks/results/buffer_memory.md``).
+    pickles the arrays without copying them.
 
     :param buffer_size: Max number of transitions in the buffer (over all envs)
     :param observation_space: Observation space (``Box``)
