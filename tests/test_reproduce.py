@@ -17,7 +17,7 @@ import pytest
 from slgail_paper.reproduce.analysis import (Curve, aggregate_seeds, ci95_halfwidth, convergence_step, read_curve,
                                           training_summary, verdicts)
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS
-from slgail_paper.reproduce.report import FILES
+from slgail_paper.reproduce.report import FILES, SUITE_FILES
 
 ENV_ID = "PhantomOmniTracking-v0"
 
@@ -45,6 +45,21 @@ def test_smoke_writes_every_file(smoke) -> None:
     # progress: every stage announced and finished
     for stage in ("sac/seed0", "recurrent_sac/seed0", "demonstrations/seed0", "sac_gail/seed0", "slgail/seed0"):
         assert f"[done] {stage}" in result.stdout
+
+
+def test_the_report_has_the_generalisation_suite(smoke) -> None:
+    """Every agent and computed torque on the suite (the smoke budget: each case's first 200 steps)."""
+    out, _ = smoke
+    for name in SUITE_FILES:
+        assert (out / name).is_file() and (out / name).stat().st_size > 0, name
+    suite = json.loads((out / "general_suite.json").read_text())
+    assert set(suite["agents"]) == {LABELS[a] for a in (*ALGORITHMS, "computed_torque")} and suite["n_steps"] == 200
+    report = (out / "report.md").read_text()
+    section = report.split("## Generalisation suite", 1)[1].split("## Figures", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| family")]
+    assert len(rows) == 5 * 5  # families x (4 agents + computed torque)
+    assert "first 200 steps" in section and "general_suite.png" in section
+    assert json.loads((out / "results.json").read_text())["general_suite"] == "general_suite.json"
 
 
 def test_every_table_cell_is_a_finite_number(smoke) -> None:
@@ -94,8 +109,10 @@ def test_a_second_run_skips_finished_stages_and_shipped_mode_reads_the_zoo_layou
     for algo in ("sac", "slgail"):
         shutil.copytree(out / "runs" / "seed0" / algo, shipped / algo)
     result = reproduce("--agents", str(shipped), "--eval-seeds", "0", "--output", str(tmp_path / "shipped"),
-                       "--no-rerun", cwd=tmp_path)
+                       "--no-rerun", "--no-suite", cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
+    assert not (tmp_path / "shipped" / "general_suite.json").exists()
+    assert "## Generalisation suite" not in (tmp_path / "shipped" / "report.md").read_text()
     tables = json.loads((tmp_path / "shipped" / "results.json").read_text())["tables"]
     assert set(tables) == {"SAC", "SL-GAIL", LABELS["computed_torque"]}
     assert result.stdout.splitlines()[-1].startswith("[reproduce] report: ") and "'tables'" not in result.stderr

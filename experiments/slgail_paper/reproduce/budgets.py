@@ -42,6 +42,7 @@ class Budget:
     :param recurrent_params: extra ``-params`` for the recurrent algorithms
     :param gail_params: extra ``-params`` for the GAIL algorithms
     :param env_kwargs: extra zoo ``--env-kwargs`` (training episodes only; evaluation is the protocol)
+    :param suite_steps: steps of each generalisation-suite case in the report (``None``: the whole 3000)
     """
 
     name: str
@@ -55,6 +56,7 @@ class Budget:
     recurrent_params: tuple[str, ...] = ()
     gail_params: tuple[str, ...] = ()
     env_kwargs: tuple[str, ...] = ()
+    suite_steps: int | None = None
     description: str = field(default="", compare=False)
 
     def zoo_params(self, algo: str) -> list[str]:
@@ -79,6 +81,7 @@ BUDGETS: dict[str, Budget] = {
         recurrent_params=("sequence_length:8", "policy_kwargs:dict(net_arch=[32],lstm_hidden_size=16)"),
         gail_params=("disc_batch_size:32",),
         env_kwargs=("max_episode_steps:100",),
+        suite_steps=200,
         description="a few hundred steps on tiny nets: checks the pipeline, not the method",
     ),
     "default": Budget(

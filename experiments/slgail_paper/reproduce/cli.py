@@ -15,7 +15,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 from slgail_paper.reproduce import __doc__ as DOC  # noqa: E402
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
 from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
-from slgail_paper.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
+from slgail_paper.reproduce.report import evaluate_agents, evaluate_suite, pipeline_agents, shipped_agents, write_report
 
 SHIPPED = Path("trained-agents")
 """Where the shipped agents are looked for by default: ``trained-agents/`` of the current folder (the repository
@@ -38,6 +38,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--output", "-o", type=Path, default=None,
                         help="run folder (default: results/shipped, or results/<budget> with --train)")
     parser.add_argument("--no-rerun", action="store_true", help="skip the Rerun recording")
+    parser.add_argument("--no-suite", action="store_true", help="skip the generalisation suite (other references, "
+                        "speeds and starts; about 20 s per agent)")
     return parser
 
 
@@ -91,11 +93,13 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
         print(f"[reproduce] evaluating {len(agents)} shipped agents from {args.agents}; run folder {out}", flush=True)
     try:
         evaluation = evaluate_agents(agents, eval_seeds, echo=lambda m: print(m, flush=True))
+        suite = None if args.no_suite else evaluate_suite(agents, None if budget is None else budget.suite_steps,
+                                                          echo=lambda m: print(m, flush=True))
     except ValueError as exc:
         sys.exit(f"error: {exc}")
     results = write_report(out, evaluation, agents, mode="trained here" if args.train else "shipped agents",
                            budget=budget, seeds=seeds, eval_seeds=eval_seeds, stage_walls=walls, command=command,
-                           rerun=not args.no_rerun, echo=lambda m: print(m, flush=True))
+                           rerun=not args.no_rerun, suite=suite, echo=lambda m: print(m, flush=True))
     print(f"[reproduce] done in {time.time() - started:.0f} s; verdicts:", flush=True)
     for text in results["verdicts"].values():
         print("  " + text, flush=True)

@@ -17,7 +17,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from sb3_slgail import rerun_logging
-from slgail_paper import plots
+from slgail_paper import general_suite, plots
 from slgail_paper.agents import load_agent, read_zoo_yaml
 from slgail_paper.evaluation import ENVIRONMENTS, geometric_floor, rollout, summarise_rollout
 from slgail_paper.paper import PAPER_RESULTS
@@ -27,7 +27,7 @@ from slgail_paper.reproduce.pipeline import ENV_ID, run_folder
 from slgail_paper.tables import all_tables
 
 __all__ = ["AgentRun", "pipeline_agents", "shipped_agents", "run_configuration", "shown_path", "evaluate_agents",
-           "write_report", "FILES"]
+           "evaluate_suite", "write_report", "FILES", "SUITE_FILES"]
 
 REPO = Path(__file__).resolve().parents[3]
 """The checkout (``experiments/slgail_paper/reproduce/report.py``); agent folders inside it are reported relative to it."""
@@ -35,6 +35,10 @@ REPO = Path(__file__).resolve().parents[3]
 FILES = ("results.json", "report.md", "fig5_learning_curves.png", "fig6_tracking_dfenv.png",
          "fig7_9_dfenv_vs_denv.png", "replay.rrd")
 """What a finished run folder holds."""
+
+SUITE = "general_suite"
+SUITE_FILES = tuple(f"{SUITE}.{ext}" for ext in ("json", "md", "png"))
+"""The generalisation suite's files in a run folder (unless the run skipped it)."""
 
 
 @dataclass
@@ -148,6 +152,21 @@ def evaluate_agents(agents: Sequence[AgentRun], eval_seeds: Sequence[int], echo:
     return ev
 
 
+def evaluate_suite(agents: Sequence[AgentRun], n_steps: int | None = None, echo: Callable[[str], None] = print) -> dict[str, Any]:
+    """The generalisation suite (:mod:`slgail_paper.general_suite`) on every agent and computed torque; an agent is
+    labelled with its training seed when its algorithm has several."""
+    per_algo: dict[str, int] = {}
+    for agent in agents:
+        per_algo[agent.algo] = per_algo.get(agent.algo, 0) + 1
+    loaded = [load_agent(a.spec, label=a.label if per_algo[a.algo] == 1 else f"{a.label} (seed {a.seed})", env_id=ENV_ID)
+              for a in agents]
+    for agent in loaded:
+        agent.source = shown_path(Path(agent.source))
+    echo(f"[suite] {len(general_suite.general_cases())} cases x {len(loaded) + 1} policies"
+         + ("" if n_steps is None else f", first {n_steps} steps of each"))
+    return general_suite.run_suite(loaded, n_steps=n_steps)
+
+
 def write_recording(path: Path, evaluation: Evaluation) -> Path:
     """The evaluation episodes (first training seed, first evaluation seed) side by side in one Rerun file."""
 
@@ -209,11 +228,27 @@ def _comparison_table(cells: Mapping[str, Mapping[str, Any]]) -> list[str]:
     return lines
 
 
+def _suite_section(suite: Mapping[str, Any]) -> list[str]:
+    """The report's summary of the generalisation suite: its per-family table (every case: ``general_suite.md``)."""
+    table = general_suite.suite_table(suite)
+    summary = table.split("## Summary per family", 1)[1].split("## Every case", 1)[0].strip().splitlines()
+    intro = table.split("## Summary per family", 1)[0].splitlines()[2:]
+    steps = suite["n_steps"]
+    return ["## Generalisation suite", "",
+            "The agents beyond the paper's protocol: other references, speeds and starts (`slgail_paper.general_suite`; "
+            + ("" if steps == 3000 else f"first {steps} steps of each case; ") + "every case in `general_suite.md`).",
+            *[line for line in intro if line], "", *summary, "", f"![generalisation suite]({SUITE}.png)"]
+
+
 def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], *, mode: str,
                  budget: Budget | None, seeds: Sequence[int], eval_seeds: Sequence[int],
                  stage_walls: Mapping[str, float] | None = None, command: str = "", rerun: bool = True,
-                 echo: Callable[[str], None] = print) -> dict[str, Any]:
-    """Write results.json, report.md, the figures and the Rerun recording to ``out``; return the results."""
+                 suite: Mapping[str, Any] | None = None, echo: Callable[[str], None] = print) -> dict[str, Any]:
+    """Write results.json, report.md, the figures and the Rerun recording to ``out``; return the results.
+
+    :param suite: the result of :func:`evaluate_suite`, written as ``general_suite.{json,md,png}`` and summarised
+        in the report (``None``: no suite section)
+    """
 
     # The tree's state before this function writes anything: the run folder may hold tracked files (the
     # committed benchmarks/results/shipped/), which the figures below overwrite.
@@ -242,6 +277,8 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         rerun_note = (f"`rerun {out / 'replay.rrd'}` — every policy side by side (first training seed), DFENV and "
                       f"DENV, evaluation seed {eval_seeds[0]}")
         write_recording(out / "replay.rrd", evaluation)
+    if suite is not None:
+        general_suite.write_suite(suite, out, SUITE, command=command)
     results = {
         "mode": mode,
         "budget": None if budget is None else {"name": budget.name, "timesteps": budget.timesteps,
@@ -255,6 +292,7 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
         "training": training,
         "curves": {k: [c.as_dict() for c in v] for k, v in curves.items()},
         "verdicts": claims,
+        "general_suite": None if suite is None else f"{SUITE}.json",
         "stage_wall_times_s": dict(stage_walls or {}),
         "versions": _versions(),
         "git": git,
@@ -313,11 +351,14 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
     if len({row["trained_steps"] for row in training.values()}) > 1:
         caution += ["", "Caution: the algorithms were trained for different numbers of steps (column *trained steps*), "
                    "so verdicts (a) and (b) compare curves of different lengths."]
-    lines += ["", "## Verdicts on the paper's claims", "", *[f"- {text}" for text in claims.values()], *caution, "",
-              "## Figures", "",
+    lines += ["", "## Verdicts on the paper's claims", "", *[f"- {text}" for text in claims.values()], *caution, ""]
+    if suite is not None:
+        lines += [*_suite_section(suite), ""]
+    lines += ["## Figures", "",
               "- `fig5_learning_curves.png` — evaluation reward per step vs training steps (Fig. 5)",
               "- `fig6_tracking_dfenv.png` — tip vs reference, error and torque in DFENV (Fig. 6)",
               "- `fig7_9_dfenv_vs_denv.png` — errors in DFENV vs DENV and AAE per environment (Figs 7–9)",
+              *([f"- `{SUITE}.png` — the generalisation suite, AAE per case, one panel per case family"] if suite is not None else []),
               f"- Rerun: {rerun_note}", ""]
     if stage_walls:
         lines += ["## Wall time per stage", "", "| stage | wall time (s) |", "|---|---|",
