@@ -1,5 +1,7 @@
 """Loading agents by spec: zips, zoo run folders, the controller, and clear errors for bad files."""
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -115,3 +117,67 @@ def test_shipped_legacy_run_folder_still_loads_for_enjoy_demonstrations_and_eval
     ro = rollout(agent.policy, env_kwargs=agent.env_kwargs, vec_normalize=agent.vec_normalize_path)
     assert ro.errors.shape == (1, 3000, 3)  # the protocol: 3000 steps from θ(0), whatever the training curriculum
     np.testing.assert_allclose(ro.joint_angles[0, 0], [0.3, 0.3, 0.8], atol=0.05)
+
+
+# ------------------------------------------------------------------------------------------ statistics a run needs
+
+NORMALIZED_CONFIG = ("!!python/object/apply:collections.OrderedDict\n"
+                     "- - - normalize\n    - '{''norm_obs'': True, ''norm_reward'': False}'\n")
+
+
+def _normalized_run(tmp_path, tiny_sac_zip, checkpoint: bool = False):
+    """A zoo run folder whose config.yml says ``normalize`` but whose statistics file is missing."""
+    run = tmp_path / "sac" / f"{ENV}_1"
+    (run / ENV).mkdir(parents=True)
+    (run / ENV / "config.yml").write_text(NORMALIZED_CONFIG)
+    model = run / ("rl_model_20_steps.zip" if checkpoint else f"{ENV}.zip")
+    model.write_bytes(tiny_sac_zip.read_bytes())
+    missing = run / "rl_model_vecnormalize_20_steps.pkl" if checkpoint else run / ENV / "vecnormalize.pkl"
+    return run, model, missing
+
+
+@pytest.mark.parametrize("spec", ["run_folder", "model_in_run_folder", "checkpoint"])
+def test_missing_statistics_of_a_normalised_run_are_an_error(tmp_path, tiny_sac_zip, spec):
+    run, model, missing = _normalized_run(tmp_path, tiny_sac_zip, checkpoint=spec == "checkpoint")
+    if spec == "checkpoint":  # the run's final statistics belong to another model: not a stand-in
+        VecNormalize(DummyVecEnv([lambda: gym.make(ENV)])).save(str(run / ENV / "vecnormalize.pkl"))
+    expected = f"{missing}: VecNormalize statistics file does not exist; {run / ENV / 'config.yml'} says the run normalises"
+    with pytest.raises(ValueError, match="^" + re.escape(expected)):
+        load_agent(f"sac:{run if spec == 'run_folder' else model}")
+
+
+def test_a_run_without_normalisation_needs_no_statistics(tmp_path, tiny_sac_zip):
+    run, _, _ = _normalized_run(tmp_path, tiny_sac_zip)
+    (run / ENV / "config.yml").write_text("!!python/object/apply:collections.OrderedDict\n- - - normalize\n    - false\n")
+    assert load_agent(f"sac:{run}").vec_normalize_path is None
+
+
+@pytest.mark.parametrize("command", ["evaluate", "demonstrations", "replay"])
+@pytest.mark.parametrize("case", ["missing", "other_env"])
+def test_commands_refuse_missing_or_mismatched_statistics_in_one_line(tmp_path, tiny_sac_zip, command, case, capsys):
+    from slgail_paper import demonstrations, evaluate, replay
+
+    run, _, path = _normalized_run(tmp_path, tiny_sac_zip)
+    if case == "other_env":
+        VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")])).save(str(path))
+        expected = f"{path}: VecNormalize statistics of another env"
+    else:
+        expected = f"{path}: VecNormalize statistics file does not exist"
+    argv = {"evaluate": ["--agent", f"sac:{run}", "--seeds", "0"],
+            "demonstrations": ["--agent", f"sac:{run}", "--output", str(tmp_path / "demos")],
+            "replay": [f"sac:{run}", "--output", str(tmp_path / "replay.rrd")]}[command]
+    main = {"evaluate": evaluate.main, "demonstrations": demonstrations.main, "replay": replay.main}[command]
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {expected}") and err.count("\n") == 1, err
+    assert not (tmp_path / "demos").exists() and not (tmp_path / "replay.rrd").exists()
+
+
+def test_pipeline_evaluation_refuses_missing_statistics(tmp_path, tiny_sac_zip):
+    from slgail_paper.reproduce.report import AgentRun, evaluate_agents
+
+    run, _, missing = _normalized_run(tmp_path, tiny_sac_zip)
+    with pytest.raises(ValueError, match="^" + re.escape(f"{missing}: VecNormalize statistics file does not exist")):
+        evaluate_agents([AgentRun("sac", 0, run)], [0], echo=lambda _: None)

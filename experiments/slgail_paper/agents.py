@@ -25,6 +25,7 @@ from phantom_omni.controllers import ComputedTorqueController
 from sb3_slgail.checkpoints import Checkpoint
 from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
 from sb3_slgail.registry import algorithm_class
+from sb3_slgail.runs import normalizes, read_zoo_yaml
 
 __all__ = ["LoadedAgent", "load_agent", "read_zoo_yaml", "zoo_env_kwargs"]
 
@@ -70,13 +71,29 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
         model = load_model(cls, zip_path, device="cpu", custom_objects={"buffer_size": 1})
     except BadFileError as exc:
         raise BadFileError(f"cannot load {algo} model from {exc}") from exc
-    # A checkpoint's own statistics first: the run's final ones (written at its end) belong to another model.
-    candidates = ([checkpoint.vecnormalize] if checkpoint is not None else []) + [
-        run_dir / env_id / "vecnormalize.pkl", run_dir / "vecnormalize.pkl"]
-    vecnorm = next((p for p in candidates if p.exists()), None)
+    vecnorm = _statistics(run_dir, env_id, checkpoint)
     if vecnorm is not None:
         _check_vecnormalize(vecnorm, model)
     return LoadedAgent(model, label or algo, env_kwargs, vecnorm, source=str(zip_path))
+
+
+def _statistics(run_dir: Path, env_id: str, checkpoint: Checkpoint | None) -> Path | None:
+    """The VecNormalize file of the model: a checkpoint's own (the run's final statistics, written at its end,
+    belong to another model), else ``<env>/vecnormalize.pkl`` or ``vecnormalize.pkl`` beside the zip.
+
+    :raises BadFileError: the run's ``config.yml`` says ``normalize`` and the file is missing (the policy
+        would read raw observations)
+    """
+    candidates = ([checkpoint.vecnormalize] if checkpoint is not None else []) + [
+        run_dir / env_id / "vecnormalize.pkl", run_dir / "vecnormalize.pkl"]
+    config = run_dir / env_id / "config.yml"
+    if config.exists() and normalizes(read_zoo_yaml(config)):
+        candidates = candidates[:1]  # a zoo run's own file, no stand-in
+        if not candidates[0].exists():
+            raise BadFileError(f"{candidates[0]}: VecNormalize statistics file does not exist; {config} says the run "
+                               "normalises its observations, so the policy cannot be run without them")
+    found = next((p for p in candidates if p.exists()), None)
+    return found
 
 
 def _check_vecnormalize(path: Path, model: Any) -> None:
@@ -87,28 +104,6 @@ def _check_vecnormalize(path: Path, model: Any) -> None:
             f"{path}: VecNormalize statistics of another env (observation space {statistics.observation_space}, "
             f"the model's {model.observation_space})"
         )
-
-
-def read_zoo_yaml(path: Path) -> dict[str, Any]:
-    """An rl-zoo ``config.yml`` or ``args.yml`` as a plain mapping, read without executing any YAML python tag.
-
-    :raises ValueError: the file cannot be parsed
-    """
-    import yaml
-
-    class _ZooLoader(yaml.SafeLoader):
-        """SafeLoader that reads the zoo's ``OrderedDict`` tag as a plain mapping (and nothing else)."""
-
-    def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict:
-        (pairs,) = loader.construct_sequence(node, deep=True)
-        return dict(pairs)
-
-    _ZooLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict)
-    try:
-        entries = yaml.load(Path(path).read_text(), Loader=_ZooLoader)  # noqa: S506 - safe subclass
-    except yaml.YAMLError as exc:
-        raise ValueError(f"cannot parse zoo config {path}: {exc}") from exc
-    return dict(entries) if isinstance(entries, list) else dict(entries or {})
 
 
 def zoo_env_kwargs(config_path: Path) -> dict[str, Any]:

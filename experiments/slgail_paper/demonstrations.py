@@ -18,6 +18,7 @@ import numpy as np
 from phantom_omni.controllers import ComputedTorqueController
 from phantom_omni.wrappers import TrainingStarts, split_legacy_env_kwargs
 
+from sb3_slgail.cli import one_line_errors
 from sb3_slgail.demonstrations import collect_demonstrations, save_demonstrations
 from slgail_paper.agents import load_agent
 
@@ -35,11 +36,15 @@ def main(argv: list[str] | None = None) -> None:
                         help="JSON env options (override the agent's); the former curriculum options "
                              "(random_reference_phase, start_near_reference, initial_noise, ...) go to TrainingStarts")
     parser.add_argument("--output", type=Path, required=True)
+    parser.add_argument("--verbose", action="store_true",
+                        help="on an error, the traceback instead of one line (also: SB3_SLGAIL_TRACEBACK=1)")
     args = parser.parse_args(argv)
-    try:
-        agent = load_agent(args.agent, env_id=args.env)
-    except ValueError as exc:
-        parser.exit(2, f"error: {exc}\n")
+    with one_line_errors(args.verbose, status=2):
+        _record(args)
+
+
+def _record(args: argparse.Namespace) -> None:
+    agent = load_agent(args.agent, env_id=args.env)
     env_kwargs, starts = split_legacy_env_kwargs({**agent.env_kwargs, **(args.env_kwargs or {})})
     env_wrapper = (lambda env: TrainingStarts(env, **starts)) if starts else None
     policy = agent.policy

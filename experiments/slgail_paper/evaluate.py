@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from sb3_slgail.cli import one_line_errors
 from slgail_paper import general_suite
 from slgail_paper.agents import load_agent
 from slgail_paper.evaluation import PROTOCOL, PROTOCOL_INITIAL_THETA, evaluate_tracking, geometric_floor
@@ -61,7 +62,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--suite", choices=["protocol", "general"], default="protocol",
                         help="protocol: the paper's Tables 2-4 (default); general: the generalisation suite")
     parser.add_argument("--name", default="general_suite", help="file stem of the general suite's json/md/png")
+    parser.add_argument("--verbose", action="store_true",
+                        help="on an error, the traceback instead of one line (also: SB3_SLGAIL_TRACEBACK=1)")
     args = parser.parse_args(argv)
+    with one_line_errors(args.verbose, status=2):
+        return _evaluate(parser, args, argv)
+
+
+def _evaluate(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
     if args.suite == "general" and (args.initial_theta is not None or args.envs != ["DFENV", "DENV"]):
         parser.error("--initial-theta and --envs are the protocol suite's; the general suite has its own cases")
 
@@ -72,10 +80,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     specs = [parse_agent(a) for a in args.agent] + ([(None, args.controller)] if args.controller else [])
     if not specs:
         parser.error("give at least one --agent (or --controller computed_torque)")
-    try:
-        agents = [load_agent(spec, label) for label, spec in specs]
-    except ValueError as exc:
-        parser.exit(2, f"error: {exc}\n")
+    agents = [load_agent(spec, label) for label, spec in specs]
     labels = [a.label for a in agents]
     if len(set(labels)) != len(labels):
         parser.exit(2, f"error: agent labels must be unique, got {labels}; name them with LABEL=SPEC\n")

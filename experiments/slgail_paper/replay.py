@@ -21,6 +21,7 @@ import zipfile
 from pathlib import Path
 
 from sb3_slgail import rerun_logging
+from sb3_slgail.cli import one_line, one_line_errors
 from sb3_slgail.registry import ALGORITHMS
 from slgail_paper.agents import load_agent
 from slgail_paper.evaluate import parse_agent
@@ -67,8 +68,14 @@ def main(argv: list[str] | None = None) -> Path | None:
                         help="stream to a running viewer instead (e.g. rerun+http://127.0.0.1:9876/proxy)")
     parser.add_argument("--best", action="store_true", help="use best_model.zip of zoo run folders")
     parser.add_argument("--trail-length", type=int, default=100, help="past tip positions in the trail")
+    parser.add_argument("--verbose", action="store_true",
+                        help="on an error, the traceback instead of one line (also: SB3_SLGAIL_TRACEBACK=1)")
     args = parser.parse_args(argv)
+    with one_line_errors(args.verbose, status=2):
+        return _replay(parser, args)
 
+
+def _replay(parser: argparse.ArgumentParser, args: argparse.Namespace) -> Path | None:
     import torch
 
     torch.set_num_threads(1)
@@ -76,10 +83,7 @@ def main(argv: list[str] | None = None) -> Path | None:
     specs = [parse_agent(a) for a in args.agents] + ([(None, "computed_torque")] if args.controller else [])
     if not specs:
         parser.error("give at least one AGENT or --controller")
-    try:
-        agents = [load_agent(infer_spec(spec), label) for label, spec in specs]
-    except ValueError as exc:
-        parser.exit(2, f"error: {exc}\n")
+    agents = [load_agent(infer_spec(spec), label) for label, spec in specs]
     labels = [a.label for a in agents]
     if len(set(labels)) != len(labels):
         parser.exit(2, f"error: agent labels must be unique, got {labels}; name them with LABEL=SPEC\n")
@@ -94,8 +98,7 @@ def main(argv: list[str] | None = None) -> Path | None:
                 episode = rollout(agent.policy, ENVIRONMENTS[env], [args.seed], agent.env_kwargs,
                                   agent.vec_normalize_path, deterministic=True)
             except Exception as exc:  # a bad vecnormalize.pkl or a policy that does not fit the env
-                parser.exit(2, f"error: cannot run {agent.label} ({agent.source}) in {env}: "
-                               f"{type(exc).__name__}: {exc}\n")
+                raise ValueError(f"cannot run {agent.label} ({agent.source}) in {env}: {one_line(exc)}") from exc
             rerun_logging.log_rollout(recording, next(prefix), episode.episode(), label=f"{agent.label} {env}",
                                       trail_length=args.trail_length)
             aae = episode.metrics()[0].aae * 1000

@@ -18,7 +18,8 @@ import numpy as np
 
 from sb3_slgail import rerun_logging
 from slgail_paper import plots
-from slgail_paper.agents import load_agent, read_zoo_yaml
+from sb3_slgail.runs import read_zoo_yaml
+from slgail_paper.agents import load_agent
 from slgail_paper.evaluation import ENVIRONMENTS, geometric_floor, rollout, summarise_rollout
 from slgail_paper.paper import PAPER_RESULTS
 from slgail_paper.reproduce.analysis import Curve, aggregate_seeds, read_curve, training_summary, verdicts
