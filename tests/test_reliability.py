@@ -705,3 +705,46 @@ def test_sigkill_during_a_checkpoint_write_leaves_the_previous_one_intact(killed
     assert (final.num_timesteps, final._num_timesteps_at_start, final._total_timesteps) == (300, 100, 300)
     assert final.replay_buffer.size() == 300
     np.testing.assert_array_equal(final.replay_buffer.observations[:100], model.replay_buffer.observations[:100])
+
+
+# ------------------------------------------------------------------------------------------ constructor arguments
+
+BAD_ARGUMENTS = [
+    (dict(buffer_size=0), "buffer_size must be >= 1, got 0"),
+    (dict(buffer_size=-5), "buffer_size must be >= 1, got -5"),
+    (dict(gamma=-0.1), "gamma must be in [0, 1], got -0.1"),
+    (dict(gamma=1.5), "gamma must be in [0, 1], got 1.5"),
+    (dict(tau=0.0), "tau must be in (0, 1], got 0.0"),
+    (dict(tau=1.5), "tau must be in (0, 1], got 1.5"),
+    (dict(learning_starts=-1), "learning_starts must be >= 0, got -1"),
+    (dict(gradient_steps=0), "gradient_steps must be >= 1 or -1 (as many as env steps), got 0"),
+    (dict(batch_size=0), "batch_size must be >= 1, got 0"),
+]
+
+
+def _build(algo: str, demos, **kwargs):
+    if algo == "sac_gail":
+        return SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, disc_batch_size=32, policy_kwargs=SMALL_NET,
+                       **{**SMALL, **kwargs})
+    return tiny_recurrent(cls={"recurrent_sac": RecurrentSAC, "slgail": SLGAIL}[algo], **(
+        {"demonstrations": demos, "disc_batch_size": 32} if algo == "slgail" else {}), **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, message", BAD_ARGUMENTS, ids=[next(iter(k)) + str(next(iter(k.values()))) for k, _ in BAD_ARGUMENTS])
+@pytest.mark.parametrize("algo", ["recurrent_sac", "sac_gail", "slgail"])
+def test_out_of_range_arguments_are_refused_by_name(demos, algo, kwargs, message):
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        _build(algo, demos, **kwargs)
+
+
+@pytest.mark.parametrize("algo", ["recurrent_sac", "slgail"])
+def test_a_buffer_shorter_than_a_window_is_refused(demos, algo):
+    with pytest.raises(ValueError, match=re.escape("buffer_size (5) must be >= sequence_length (8)")):
+        _build(algo, demos, buffer_size=5)
+
+
+def test_edge_values_stay_legal(demos):
+    model = _build("recurrent_sac", demos, gamma=1.0, tau=1.0, learning_starts=0, gradient_steps=-1, buffer_size=8)
+    model.learn(20)  # gradient_steps=-1: as many as env steps (SB3's meaning)
+    assert model._n_updates == 20
+    _build("sac_gail", demos, gamma=0.0, buffer_size=1)

@@ -17,7 +17,38 @@ from stable_baselines3.sac.policies import SACPolicy
 
 from sb3_slgail.common.divergence import DivergenceCallback, check_tensor
 
-__all__ = ["SACBase"]
+__all__ = ["SACBase", "check_off_policy_arguments"]
+
+
+def check_off_policy_arguments(
+    buffer_size: Any = 1, learning_starts: Any = 0, batch_size: Any = 1, tau: Any = 1.0, gamma: Any = 0.99,
+    gradient_steps: Any = 1,
+) -> None:
+    """Refuse values SB3's off-policy algorithms would take silently (a 0 or negative ``buffer_size``
+    becomes one slot, ``gradient_steps=0`` never trains, ...), in one line naming the argument.
+
+    ``gradient_steps=-1`` (as many gradient steps as env steps) is SB3's and stays legal; ``train_freq`` is
+    SB3's to check.
+
+    :raises ValueError: ``buffer_size`` or ``batch_size`` below 1, ``learning_starts`` below 0, ``gamma``
+        outside [0, 1], ``tau`` outside (0, 1], ``gradient_steps`` 0 or below -1 (or any of them not a number)
+    """
+    checks = [
+        ("buffer_size", buffer_size, int, lambda v: v >= 1, ">= 1"),
+        ("learning_starts", learning_starts, int, lambda v: v >= 0, ">= 0"),
+        ("batch_size", batch_size, int, lambda v: v >= 1, ">= 1"),
+        ("gamma", gamma, float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]"),
+        ("tau", tau, float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
+        ("gradient_steps", gradient_steps, int, lambda v: v >= 1 or v == -1, ">= 1 or -1 (as many as env steps)"),
+    ]
+    for name, value, kind, valid, rule in checks:
+        number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+        if number and kind is int and float(value) != int(value):
+            number = False
+        if not number:
+            raise ValueError(f"{name} must be {'an integer' if kind is int else 'a number'} {rule}, got {value!r}")
+        if not valid(value):
+            raise ValueError(f"{name} must be {rule}, got {value!r}")
 
 
 class SACBase(SAC):
@@ -105,6 +136,7 @@ class SACBase(SAC):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
+        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps)
         super().__init__(
             policy,
             env,

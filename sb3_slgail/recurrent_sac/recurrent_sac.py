@@ -19,7 +19,7 @@ from sb3_slgail.common.recurrent_types import (
     SequenceReplayBufferSamples,
     observation_batch_shape,
 )
-from sb3_slgail.common.sac_base import SACBase
+from sb3_slgail.common.sac_base import SACBase, check_off_policy_arguments
 from sb3_slgail.common.sequence_buffer import DictSequenceReplayBuffer, SequenceReplayBuffer
 from sb3_slgail.recurrent_sac.policies import (
     CnnLstmPolicy,
@@ -204,8 +204,10 @@ class RecurrentSAC(SACBase):
             raise ValueError("RecurrentSAC does not support use_sde=True: gSDE's noise is a function of the features of "
                              "one observation, the LSTM actor's depend on the history")
         replay_buffer_kwargs = dict(replay_buffer_kwargs or {})
+        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps)
         self._check_sequence_arguments(
-            batch_size, sequence_length, burn_in, hidden_state_init, replay_buffer_class, replay_buffer_kwargs
+            buffer_size, batch_size, sequence_length, burn_in, hidden_state_init, replay_buffer_class,
+            replay_buffer_kwargs,
         )
         replay_buffer_kwargs.update(
             sequence_length=sequence_length, burn_in=burn_in, store_hidden_states=hidden_state_init == "stored"
@@ -252,6 +254,7 @@ class RecurrentSAC(SACBase):
 
     @staticmethod
     def _check_sequence_arguments(
+        buffer_size: int,
         batch_size: int,
         sequence_length: int,
         burn_in: int,
@@ -261,6 +264,9 @@ class RecurrentSAC(SACBase):
     ) -> None:
         if sequence_length < 1 or burn_in < 0:
             raise ValueError(f"need sequence_length >= 1 and burn_in >= 0, got {sequence_length} and {burn_in}")
+        if buffer_size < sequence_length:
+            raise ValueError(f"buffer_size ({buffer_size}) must be >= sequence_length ({sequence_length}): a window "
+                             "is sequence_length contiguous steps of the buffer")
         if batch_size < sequence_length or batch_size % sequence_length != 0:
             raise ValueError(f"batch_size ({batch_size}) must be a positive multiple of sequence_length ({sequence_length})")
         if hidden_state_init not in HIDDEN_STATE_INITS:
