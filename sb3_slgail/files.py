@@ -28,6 +28,7 @@ import json
 import os
 import pickle
 import pickletools
+import re
 import zipfile
 import zlib
 from pathlib import Path
@@ -247,6 +248,13 @@ def _describe_load_error(path: Path, algorithm: Type[BaseAlgorithm], exc: Except
     message = str(exc)
     if "spaces do not match" in message:
         return BadFileError(f"{path}: a model for another env ({message})")
+    if "Weights only load failed" in message:
+        refused = re.search(r"(Unsupported global: GLOBAL \S+)|WeightsUnpickler error: ([^\n]+)", message)
+        reason = (refused.group(1) or refused.group(2)).strip() if refused else "it holds more than tensors"
+        return BadFileError(
+            f"{path}: torch refuses a tensor file in it (weights_only=True: {reason}); SB3 model zips hold only "
+            "tensors there, so this file was not written by SB3's save or was altered"
+        )
     return BadFileError(f"{path}: cannot load as {algorithm.__name__} ({type(exc).__name__}: {message})")
 
 
