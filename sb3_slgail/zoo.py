@@ -38,8 +38,8 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import inspect
 import os
+import shutil
 import socket
 import sys
 import time
@@ -64,10 +64,12 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_slgail.registry import ALGORITHMS, algorithm_class
 from sb3_slgail.callbacks.checkpoint_callback import AtomicCheckpointCallback
 from sb3_slgail.checkpoints import Checkpoint, restore_replay_buffer
-from sb3_slgail.common.divergence import TrainingDivergedError
+from sb3_slgail.cli import one_line, one_line_errors
 from sb3_slgail.demonstrations import DemonstrationError
 from sb3_slgail.files import BadFileError, atomic_write, load_model, load_replay_buffer, load_vecnormalize
+from sb3_slgail.runs import clean_leftovers
 from sb3_slgail.slgail.off_policy_gail import AdversarialImitationMixin
+from sb3_slgail.zoo_hyperparameters import ZooConfigError, check_values, constructor_parameters, literal_kwargs
 
 __all__ = [
     "ZOO_CONFIGS",
@@ -107,10 +109,6 @@ HEARTBEAT_SETTINGS = {
 }
 """Environment variables (and defaults) of :func:`sweep_storage`: seconds between a running trial's
 heartbeats, seconds without one after which the trial counts as dead, and how often a trial is retried."""
-
-
-class ZooConfigError(ValueError):
-    """A zoo hyperparameter entry that cannot be used (the key or value is named in the message)."""
 
 
 # ------------------------------------------------------------------------------------------ samplers
@@ -247,15 +245,7 @@ def default_config(algo: str, env_id: str, zoo_default: str) -> str:
 
 def constructor_arguments(cls: Type[BaseAlgorithm]) -> Set[str]:
     """Keyword arguments ``cls(...)`` accepts, following ``**kwargs`` up the MRO (SLGAIL → RecurrentSAC)."""
-    names: Set[str] = set()
-    for klass in cls.__mro__:
-        if "__init__" not in vars(klass):
-            continue
-        parameters = inspect.signature(klass.__init__).parameters.values()
-        names.update(p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD))
-        if not any(p.kind is p.VAR_KEYWORD for p in parameters):
-            break
-    return {name for name in names if not name.startswith("_")} - {"self", "env"}
+    return set(constructor_parameters(cls))
 
 
 # ------------------------------------------------------------------------------------------ experiment manager
@@ -270,8 +260,16 @@ class ZooExperimentManager(ExperimentManager):
             self.config = default_config(self.algo, self.env_name.gym_id, zoo_default=self.config)
         self.checkpoint = Checkpoint.from_model_path(self.trained_agent) if self.continue_training else None
         """The checkpoint ``-i`` resumes (``None``: not resuming a checkpoint)."""
+        self.created_run_folder = False
+        """Whether this manager made its run folder ``save_path`` (a failed run's folder is removed)."""
+        self.learning_began = False
+        """Whether ``learn`` was called (a run that fails later keeps its folder: logs, checkpoints)."""
+        if self.continue_training:
+            for path in clean_leftovers(Path(self.trained_agent).parent):
+                print(f"Removed {path}, left by an interrupted save")
 
     def read_hyperparameters(self) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+        self._check_config_file()
         with _swapped(self, "env_kwargs", {}):  # rl_zoo3 >= 2.3 would replace the YAML's env_kwargs whole
             hyperparams, saved_hyperparams = super().read_hyperparameters()
         self._check_hyperparameters(hyperparams)
@@ -284,8 +282,22 @@ class ZooExperimentManager(ExperimentManager):
             saved_hyperparams = OrderedDict(sorted(saved_hyperparams.items()))
         return hyperparams, saved_hyperparams
 
+    def _check_config_file(self) -> None:
+        """A YAML config that cannot be read or parsed fails here, naming the file (and the line)."""
+        if not str(self.config).endswith((".yml", ".yaml")):
+            return
+        try:
+            yaml.safe_load(Path(self.config).read_text())
+        except OSError as exc:
+            raise ZooConfigError(f"{self.config}: cannot read the config ({exc.strerror or exc})") from exc
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+            problem = getattr(exc, "problem", None) or one_line(exc)
+            raise ZooConfigError(f"{self.config}: not valid YAML ({where}{problem})") from exc
+
     def _check_hyperparameters(self, hyperparams: Dict[str, Any]) -> None:
-        """Unknown keys and a missing demonstration folder fail here, naming the key or the path."""
+        """Unknown keys, bad values and a missing demonstration folder fail here, naming the key or the path."""
         cls = ALGOS[self.algo]
         source = f"{self.config} or -params"
         accepted = constructor_arguments(cls)
@@ -297,6 +309,7 @@ class ZooExperimentManager(ExperimentManager):
                 f"(from {source}){hint} {cls.__name__} takes: {', '.join(sorted(accepted))}; "
                 f"the zoo also reads: {', '.join(sorted(ZOO_KEYS))}"
             )
+        check_values(cls, hyperparams, source)
         if issubclass(cls, AdversarialImitationMixin):
             self._check_demonstrations(hyperparams.get("demonstrations"), source)
 
@@ -332,8 +345,38 @@ class ZooExperimentManager(ExperimentManager):
         if isinstance(kwargs.get("reward_net_class"), str):
             kwargs["reward_net_class"] = get_class_by_name(kwargs["reward_net_class"])
         if isinstance(kwargs.get("reward_net_kwargs"), str):
-            kwargs["reward_net_kwargs"] = eval(kwargs["reward_net_kwargs"])  # the zoo's semantics for policy_kwargs
+            kwargs["reward_net_kwargs"] = literal_kwargs("reward_net_kwargs", kwargs["reward_net_kwargs"],
+                                                         f"{self.config} or -params")
+        self._warn_if_no_training(kwargs)
         return processed
+
+    def _warn_if_no_training(self, kwargs: Dict[str, Any]) -> None:
+        """A budget that does not exceed ``learning_starts`` collects steps and makes no gradient step: say so."""
+        default = getattr(constructor_parameters(ALGOS[self.algo]).get("learning_starts"), "default", None)
+        learning_starts = kwargs.get("learning_starts", default)
+        if isinstance(learning_starts, (int, float)) and 0 < self.n_timesteps <= learning_starts:
+            warnings.warn(f"-n {self.n_timesteps} does not reach learning_starts {learning_starts:g}: {self.algo} "
+                          "makes no gradient step in this run", UserWarning, stacklevel=2)
+
+    def create_log_folder(self) -> None:
+        self.created_run_folder = not os.path.exists(self.save_path)
+        super().create_log_folder()
+
+    def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False) -> VecEnv:
+        """rl_zoo3's; an env that cannot be made with the run's ``env_kwargs`` fails in one line naming them."""
+        try:
+            return super().create_envs(n_envs, eval_env=eval_env, no_log=no_log)
+        except (TypeError, ValueError) as exc:
+            kwargs = self.eval_env_kwargs if eval_env else self.env_kwargs
+            raise ZooConfigError(f"cannot make {self.env_name.gym_id} with env_kwargs {kwargs} "
+                                 f"(from the config or --env-kwargs): {one_line(exc)}") from exc
+
+    def remove_failed_run_folder(self) -> None:
+        """Remove the run folder this manager made if the run failed before training began (the folder holds
+        at most the zoo's config files and an empty monitor file, no model)."""
+        folder = Path(self.save_path)
+        if self.created_run_folder and not self.learning_began and folder.is_dir() and not any(folder.rglob("*.zip")):
+            shutil.rmtree(folder, ignore_errors=True)
 
 
     # -------------------------------------------------------------------------------------- checkpoints, resume
@@ -407,15 +450,16 @@ class ZooExperimentManager(ExperimentManager):
 
     def learn(self, model: BaseAlgorithm) -> None:
         """rl_zoo3's ``learn``; resuming a checkpoint, only the steps left, with the step counter continued."""
+        self.learning_began = True
         if self.checkpoint is None:
             return super().learn(model)
         with _swapped(self, "n_timesteps", max(self.n_timesteps - model.num_timesteps, 0)):
             super().learn(_CounterContinued(model))  # type: ignore[arg-type]
 
     def save_trained_model(self, model: BaseAlgorithm) -> None:
-        """rl_zoo3's final save (model, optional replay buffer, VecNormalize statistics), each file atomically."""
+        """rl_zoo3's final save (optional replay buffer, VecNormalize statistics, model), each file atomically
+        and the model zip last: it exists only once the others are whole (:func:`sb3_slgail.runs.run_complete`)."""
         print(f"Saving to {self.save_path}")
-        atomic_write(Path(self.save_path) / f"{self.env_name}.zip", model.save)
         if hasattr(model, "save_replay_buffer") and self.save_replay_buffer:
             print("Saving replay buffer")
             atomic_write(Path(self.save_path) / "replay_buffer.pkl", model.save_replay_buffer)
@@ -423,6 +467,7 @@ class ZooExperimentManager(ExperimentManager):
             vec_normalize = model.get_vec_normalize_env()
             assert vec_normalize is not None
             atomic_write(Path(self.params_path) / "vecnormalize.pkl", lambda path: vec_normalize.save(str(path)))
+        atomic_write(Path(self.save_path) / f"{self.env_name}.zip", model.save)
 
 
 class _CounterContinued:
@@ -563,17 +608,25 @@ def train(argv: Optional[Sequence[str]] = None) -> None:
 
     register()
     argv = _argv("train.py", argv)
-    storage = _sweep_storage(argv[1:])
-    if storage is not None:
-        prepare_storage(storage)
+    managers: list = []
+
+    def manager(*args: Any, **kwargs: Any) -> ZooExperimentManager:
+        managers.append(ZooExperimentManager(*args, **kwargs))
+        return managers[-1]
+
     try:
-        _check_trained_agent(argv[1:])
-        with _swapped(sys, "argv", argv), _swapped(
-            rl_zoo3.train, "ExperimentManager", ZooExperimentManager
-        ):
-            rl_zoo3.train.train()
-    except (ZooConfigError, DemonstrationError, BadFileError, TrainingDivergedError) as exc:
-        raise SystemExit(f"error: {exc}") from exc
+        with one_line_errors():
+            storage = _sweep_storage(argv[1:])
+            if storage is not None:
+                prepare_storage(storage)
+            _check_trained_agent(argv[1:])
+            with _swapped(sys, "argv", argv), _swapped(rl_zoo3.train, "ExperimentManager", manager):
+                rl_zoo3.train.train()
+    except SystemExit as exc:
+        if exc.code not in (None, 0):
+            for failed in managers:
+                failed.remove_failed_run_folder()
+        raise
 
 
 def enjoy(argv: Optional[Sequence[str]] = None, create_test_env: Optional[Callable[..., VecEnv]] = None) -> None:
@@ -589,16 +642,14 @@ def enjoy(argv: Optional[Sequence[str]] = None, create_test_env: Optional[Callab
     import rl_zoo3.utils
 
     register()
-    try:
-        with (
-            _swapped(sys, "argv", _argv("enjoy.py", argv)),
-            _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()),
-            _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics),
-            _swapped(rl_zoo3.enjoy, "create_test_env", create_test_env or rl_zoo3.utils.create_test_env),
-        ):
-            rl_zoo3.enjoy.enjoy()
-    except BadFileError as exc:
-        raise SystemExit(f"error: {exc}") from exc
+    with (
+        one_line_errors(),
+        _swapped(sys, "argv", _argv("enjoy.py", argv)),
+        _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()),
+        _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics),
+        _swapped(rl_zoo3.enjoy, "create_test_env", create_test_env or rl_zoo3.utils.create_test_env),
+    ):
+        rl_zoo3.enjoy.enjoy()
 
 
 class _CheckedStatistics:

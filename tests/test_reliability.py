@@ -440,6 +440,10 @@ def zoo_run(tmp_path_factory) -> Path:
     [
         ("model", f"{PLANT}.zip: not a zip file, or a truncated one"),
         ("vecnormalize", "vecnormalize.pkl: truncated or corrupt VecNormalize statistics file"),
+        ("missing_vecnormalize", f"VecNormalize stats {{run}}/{PLANT}/vecnormalize.pkl not found"),
+        ("other_env_vecnormalize", f"{{run}}/{PLANT}/vecnormalize.pkl: VecNormalize statistics of another env"),
+        ("weights_only", f"{{run}}/{PLANT}.zip: torch refuses a tensor file in it (weights_only=True: Unsupported "
+                         "global: GLOBAL fractions.Fraction"),
     ],
 )
 def test_enjoy_names_bad_files(tmp_path, zoo_run, case, message):
@@ -450,11 +454,50 @@ def test_enjoy_names_bad_files(tmp_path, zoo_run, case, message):
     logs = tmp_path / "logs"
     shutil.copytree(zoo_run, logs)
     run = logs / "sac" / f"{PLANT}_1"
-    bad = run / f"{PLANT}.zip" if case == "model" else run / PLANT / "vecnormalize.pkl"
-    bad.write_bytes(bad.read_bytes()[:200])
+    bad = run / f"{PLANT}.zip" if case in ("model", "weights_only") else run / PLANT / "vecnormalize.pkl"
+    if case == "missing_vecnormalize":
+        bad.unlink()
+    elif case == "other_env_vecnormalize":
+        _vecnormalize_file(tmp_path, "Pendulum-v1").replace(bad)
+    elif case == "weights_only":
+        _with_unsafe_tensor_file(bad)
+    else:
+        bad.write_bytes(bad.read_bytes()[:200])
     with pytest.raises(SystemExit) as exit_info:
         enjoy(["--algo", "sac", "--env", PLANT, "-f", str(logs), "--exp-id", "1", "--no-render", "-n", "5"])
-    assert str(exit_info.value.code).startswith("error: ") and message in str(exit_info.value.code)
+    code = str(exit_info.value.code)
+    assert code.startswith("error: ") and message.format(run=run) in code and "\n" not in code, code
+
+
+def _with_unsafe_tensor_file(model: Path) -> None:
+    """Replace the zip's ``policy.pth`` by a torch file holding a pickled object torch will not load with
+    ``weights_only=True``."""
+    import fractions
+    import io
+
+    buffer = io.BytesIO()
+    th.save({"weight": fractions.Fraction(1, 3)}, buffer)
+    with zipfile.ZipFile(model) as src:
+        entries = {name: src.read(name) for name in src.namelist()}
+    entries["policy.pth"] = buffer.getvalue()
+    with zipfile.ZipFile(model, "w") as dst:
+        for name, data in entries.items():
+            dst.writestr(name, data)
+
+
+def test_weights_only_refusal_is_one_line_naming_the_file(tmp_path, zips, capsys):
+    from slgail_paper import evaluate
+
+    bad = tmp_path / "unsafe.zip"
+    bad.write_bytes(zips["sac"].read_bytes())
+    _with_unsafe_tensor_file(bad)
+    with pytest.raises(BadFileError, match="^" + re.escape(f"{bad}: torch refuses a tensor file in it")) as info:
+        load_model(SAC, bad)
+    assert "\n" not in str(info.value)
+    with pytest.raises(SystemExit):
+        evaluate.main(["--agent", f"sac:{bad}"])
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: cannot load sac model from {bad}: torch refuses") and err.count("\n") == 1, err
 
 
 # ------------------------------------------------------------------------------------------ divergence

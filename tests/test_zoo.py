@@ -45,14 +45,14 @@ class Runs:
         self.processes: Dict[str, subprocess.Popen] = {}
         self.results: Dict[str, subprocess.CompletedProcess] = {}
 
-    def start(self, name: str, *command: str) -> None:
+    def start(self, name: str, *command: str, extra_env: Dict[str, str] | None = None) -> None:
         self.processes[name] = subprocess.Popen(
             [sys.executable, *command], cwd=self.tmp, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-            env={**os.environ, "OMP_NUM_THREADS": "1"},
+            env={**os.environ, "OMP_NUM_THREADS": "1", **(extra_env or {})},
         )
 
-    def start_train(self, name: str, *args: str) -> None:
-        self.start(name, str(ROOT / "train.py"), "--env", ENV_ID, "--num-threads", "1", *args)
+    def start_train(self, name: str, *args: str, extra_env: Dict[str, str] | None = None) -> None:
+        self.start(name, str(ROOT / "train.py"), "--env", ENV_ID, "--num-threads", "1", *args, extra_env=extra_env)
 
     def result(self, name: str) -> subprocess.CompletedProcess:
         if name not in self.results:
@@ -75,6 +75,34 @@ class Runs:
             if process.poll() is None:
                 process.kill()
                 process.communicate()
+
+
+# Commands that must fail in one line naming the culprit: folder under the test's tmp, arguments, the message.
+# "errors" must never be created (the command fails before the zoo makes a run folder); "late_errors" may
+# hold the zoo's algorithm folders but no run folder (a failed run removes its own).
+BAD_INPUTS = {
+    "bad/params_type": ("errors", ["--algo", "sac", "-params", "batch_size:'abc'"],
+                        "batch_size must be an integer >= 1, got 'abc' (from "),
+    "bad/params_buffer_size": ("errors", ["--algo", "sac", "-params", "buffer_size:0"],
+                               "buffer_size must be >= 1, got 0 (from "),
+    "bad/params_gradient_steps": ("errors", ["--algo", "recurrent_sac", "-params", "gradient_steps:0"],
+                                  "gradient_steps must be >= 1 or -1 (as many as env steps), got 0"),
+    "bad/params_window": ("late_errors", ["--algo", "recurrent_sac", "-params", "buffer_size:4", "sequence_length:8",
+                                          "batch_size:8"], "buffer_size (4) must be >= sequence_length (8)"),
+    "bad/conf_learning_rate": ("errors", ["--algo", "sac", "-conf", "{tmp}/conf_learning_rate.yml"],
+                               "learning_rate must be a number or a schedule 'lin_<number>', got 'fast'"),
+    "bad/conf_type": ("errors", ["--algo", "sac", "-conf", "{tmp}/conf_type.yml"],
+                      "gamma must be a number in [0, 1], got 'high'"),
+    "bad/conf_yaml": ("errors", ["--algo", "sac", "-conf", "{tmp}/conf_yaml.yml"], "conf_yaml.yml: not valid YAML ("),
+    "bad/conf_missing": ("errors", ["--algo", "sac", "-conf", "{tmp}/no_such.yml"], "no_such.yml: cannot read the config"),
+    "bad/env_kwargs": ("late_errors", ["--algo", "sac", "--env-kwargs", "bogus:1"],
+                       "cannot make PhantomOmniTracking-v0 with env_kwargs"),
+    "bad/max_episode_steps": ("late_errors", ["--algo", "sac", "--env-kwargs", "max_episode_steps:0"],
+                              "Expect the `max_episode_steps` to be positive, actually: 0"),
+    "bad/env_id": ("errors", ["--algo", "sac", "--env", "PhantomOmniTraking-v0"],
+                   "PhantomOmniTraking-v0 not found in gym registry, you maybe meant PhantomOmniTracking-v0?"),
+    "traceback": ("errors", ["--algo", "sac", "-params", "buffer_size:0"], "Traceback (most recent call last)"),
+}
 
 
 def run_folder(logs: Path, algo: str, run_id: int = 1) -> Path:
@@ -113,8 +141,20 @@ def zoo(tmp_path_factory: pytest.TempPathFactory):
                          "-conf", str(no_demos_conf))
         runs.start_train("error/hyperparameter", "--algo", "recurrent_sac", "-f", str(tmp / "errors"),
                          "-params", "qf_learnig_rate:0.1")
+        for name, (folder, args, _) in BAD_INPUTS.items():
+            runs.start_train(name, "-f", str(tmp / folder), *[a.format(tmp=tmp) for a in args],
+                             **({"extra_env": {"SB3_SLGAIL_TRACEBACK": "1"}} if name == "traceback" else {}))
+        bad_conf = {"conf_learning_rate": {ENV_ID: {"n_timesteps": 100, "policy": "MlpPolicy", "learning_rate": "fast"}},
+                    "conf_type": {ENV_ID: {"n_timesteps": 100, "policy": "MlpPolicy", "gamma": "high"}}}
+        for name, entry in bad_conf.items():
+            (tmp / f"{name}.yml").write_text(yaml.safe_dump(entry))
+        (tmp / "conf_yaml.yml").write_text(f"{ENV_ID}:\n  n_timesteps: 100\n   policy: [MlpPolicy\n")
+        runs.start_train("few_steps", "--algo", "sac", "-n", "60", "-f", str(tmp / "few_steps"), "--eval-freq", "-1",
+                         "--env-kwargs", "max_episode_steps:50", "-params", "learning_starts:100", "buffer_size:1000")
         # Wave 2: the adversarial trainings, once the demonstrations exist.
         runs.ok("demos")
+        runs.start_train("bad/reward_net_kwargs", "--algo", "sac_gail", "-f", str(tmp / "late_errors"), "-params",
+                         f"demonstrations:'{demos}'", f"reward_net_kwargs:'__import__(\"os\").system(\"touch {tmp / 'pwned'}\")'")
         for algo in GAIL:
             runs.start_train(f"train/{algo}", *train_args(algo))
         # Wave 3: enjoy every trained agent; continue one.
@@ -217,6 +257,31 @@ def test_errors_name_the_culprit(zoo: Runs, name: str, expected: str) -> None:
     assert expected in result.stderr, result.stderr[-3000:]
     assert "Traceback" not in result.stderr
     assert not (zoo.tmp / "errors").exists()  # failed before the zoo made a run folder
+
+
+@pytest.mark.parametrize("name", [name for name in BAD_INPUTS if name != "traceback"] + ["bad/reward_net_kwargs"])
+def test_bad_inputs_fail_in_one_line_and_leave_no_run_folder(zoo: Runs, name: str) -> None:
+    folder, _, expected = BAD_INPUTS.get(name, ("late_errors", [], "reward_net_kwargs must be a Python literal"))
+    result = zoo.result(name)
+    errors = [line for line in result.stderr.splitlines() if "error" in line.lower()]
+    assert result.returncode != 0 and "Traceback" not in result.stderr, result.stderr[-3000:]
+    assert len(errors) == 1 and errors[0].startswith("error: ") and expected in errors[0], result.stderr[-3000:]
+    if folder == "errors":
+        assert not (zoo.tmp / folder).exists()
+    else:
+        assert not [path for path in (zoo.tmp / folder).rglob(f"{ENV_ID}_*")], list((zoo.tmp / folder).rglob("*"))
+    assert not (zoo.tmp / "pwned").exists()  # reward_net_kwargs are read as a literal, never run
+
+
+def test_the_traceback_is_shown_on_request(zoo: Runs) -> None:
+    result = zoo.result("traceback")
+    assert result.returncode != 0 and BAD_INPUTS["traceback"][2] in result.stderr
+    assert "buffer_size must be >= 1, got 0" in result.stderr.splitlines()[-1]
+
+
+def test_a_budget_below_learning_starts_warns(zoo: Runs) -> None:
+    result = zoo.ok("few_steps")
+    assert "-n 60 does not reach learning_starts 100: sac makes no gradient step" in result.stderr, result.stderr[-2000:]
 
 
 def test_a_stored_trial_converts_back_to_constructor_arguments() -> None:
