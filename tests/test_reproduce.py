@@ -276,3 +276,156 @@ def test_shipped_agents_pool_only_true_seeds_of_one_configuration(tmp_path: Path
     _fake_run(twice, "sac", 2, seed=0, env_kwargs={})
     with pytest.raises(ValueError, match="share a training seed"):
         shipped_agents(twice, ["sac"])
+
+
+# ------------------------------------------------------------------------------------------ kills and leftovers
+
+
+def _tiny_stage(root: Path, steps: int = 120, **budget_changes):
+    import dataclasses
+
+    from slgail_paper.reproduce.pipeline import plan
+
+    budget = dataclasses.replace(BUDGETS["smoke"], timesteps={a: steps for a in ALGORITHMS}, eval_freq=-1,
+                                 params=("learning_starts:50", "buffer_size:500", "batch_size:16",
+                                         "policy_kwargs:dict(net_arch=[8])"), **budget_changes)
+    (stage,) = plan(root, budget, [0], algorithms=["sac"])
+    return stage
+
+
+def test_a_kill_during_the_final_save_leaves_the_stage_to_do(tmp_path: Path) -> None:
+    """Killed right after the final save renamed each of its files into place: only once the last one (the
+    model zip) is there is the stage done; before, a zip written first made a stage without statistics 'done'."""
+    from fault_injection import DRIVER, KILLED_STATUS
+    from sb3_slgail.runs import final_files, run_complete
+
+    points = {"vecnormalize": "vecnormalize.pkl", "model": f"{ENV_ID}.zip"}
+    stages, processes = {}, {}
+    for name, suffix in points.items():
+        stage = stages[name] = _tiny_stage(tmp_path / name)
+        command = [*stage.command[:2], DRIVER, *stage.command[3:]]
+        processes[name] = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                           text=True, env={**os.environ, "OMP_NUM_THREADS": "1",
+                                                           "FAULT_EXIT_AFTER_REPLACE_OF": suffix})
+    for name, process in processes.items():
+        _, err = process.communicate(timeout=300)
+        assert process.returncode == KILLED_STATUS, err[-3000:]
+    folder = stages["vecnormalize"].work_folder
+    assert (folder / ENV_ID / "vecnormalize.pkl").is_file() and not (folder / f"{ENV_ID}.zip").exists()
+    assert not stages["vecnormalize"].done() and not run_complete(folder, ENV_ID)
+    assert stages["model"].done() and [p.name for p in final_files(stages["model"].work_folder, ENV_ID)] == [
+        "vecnormalize.pkl", f"{ENV_ID}.zip"]
+
+
+def _children(pid: int) -> list[int]:
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    return [int(child) for child in path.read_text().split()] if path.exists() else []
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state not in ("Z", "X")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the parent-death signal is Linux's")
+def test_a_killed_pipeline_takes_its_training_with_it(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    # The default budget's SAC takes many minutes: a training alive 10 s after the kill outlived the pipeline.
+    pipeline = subprocess.Popen([sys.executable, "-m", "slgail_paper.reproduce", "--train", "--budget", "default",
+                                 "--algorithms", "sac", "--jobs", "1", "--no-rerun", "--output", str(tmp_path / "out")],
+                                cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                env={**os.environ, "OMP_NUM_THREADS": "1"})
+    children: list[int] = []
+    try:
+        deadline = time.monotonic() + 120
+        while not children:
+            assert pipeline.poll() is None and time.monotonic() < deadline, "the pipeline started no training"
+            children = _children(pipeline.pid)
+            time.sleep(0.05)
+        pipeline.send_signal(signal.SIGKILL)
+        pipeline.wait()
+        deadline = time.monotonic() + 10
+        while any(_alive(child) for child in children) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(_alive(child) for child in children), f"training {children} outlived the pipeline"
+    finally:
+        for child in children:
+            if _alive(child):
+                os.kill(child, signal.SIGKILL)
+        if pipeline.poll() is None:
+            pipeline.kill()
+
+
+def test_a_restarted_pipeline_refuses_to_race_a_stage_still_running(tmp_path: Path) -> None:
+    import time
+
+    from slgail_paper.reproduce.pipeline import StageError, run_stages
+
+    stage = _tiny_stage(tmp_path)
+    stage.work_folder.mkdir(parents=True)
+    (stage.work_folder / "0.monitor.csv").write_text("written by the training still running\n")
+    lock = tmp_path / "logs" / "sac_seed0.lock"
+    lock.parent.mkdir(parents=True)
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import fcntl, os, sys, time\n"
+        f"f = open({str(lock)!r}, 'a+'); fcntl.flock(f, fcntl.LOCK_EX)\n"
+        "f.truncate(0); f.write(str(os.getpid())); f.flush(); time.sleep(120)")])
+    try:
+        deadline = time.monotonic() + 30
+        while not (lock.exists() and lock.read_text().strip() == str(holder.pid)):
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        with pytest.raises(StageError, match=f"^stage sac/seed0 cannot start: process {holder.pid} still runs it"):
+            run_stages([stage], tmp_path, jobs=1, echo=lambda _: None)
+        assert (stage.work_folder / "0.monitor.csv").is_file()  # the folder was left alone
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_a_restarted_stage_cleans_what_a_killed_save_left(tmp_path: Path) -> None:
+    stage = _tiny_stage(tmp_path)
+    folder = stage.work_folder
+    (folder / ENV_ID).mkdir(parents=True)
+    (folder / ENV_ID / "config.yml").write_text("normalize: true\n")
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    kept = ["rl_model_100_steps.zip", "rl_model_replay_buffer_100_steps.pkl", "rl_model_vecnormalize_100_steps.pkl"]
+    left = [f".rl_model_replay_buffer_200_steps.pkl.{dead.pid}.tmp", "rl_model_vecnormalize_200_steps.pkl",
+            f"{ENV_ID}/.vecnormalize.pkl.{dead.pid}.tmp"]
+    for name in kept + left:
+        (folder / name).write_bytes(b"")
+    command = stage.resume_command()
+    aside = folder.with_name(f"{folder.name}.interrupted1")
+    assert command[-2:] == ["-i", str(aside / "rl_model_100_steps.zip")]
+    remaining = sorted(str(p.relative_to(aside)) for p in aside.rglob("*") if p.is_file())
+    assert remaining == sorted([*kept, f"{ENV_ID}/config.yml"]), remaining
+    assert sorted(p.name for p in stage.cleaned) == sorted(Path(name).name for name in left)
+
+
+def test_leftovers_of_a_live_process_are_left_alone(tmp_path: Path) -> None:
+    from sb3_slgail.runs import leftovers
+
+    (tmp_path / "rl_model_vecnormalize_200_steps.pkl").write_bytes(b"")
+    (tmp_path / f".rl_model_200_steps.zip.{os.getpid()}.tmp").write_bytes(b"")  # a save in progress
+    assert leftovers(tmp_path) == []
+    (tmp_path / f".rl_model_200_steps.zip.{os.getpid()}.tmp").unlink()
+    assert leftovers(tmp_path) == [tmp_path / "rl_model_vecnormalize_200_steps.pkl"]
+
+
+def test_a_failed_stage_is_one_line_with_the_trainings_own_error(tmp_path: Path) -> None:
+    from slgail_paper.reproduce.pipeline import StageError, run_stages
+
+    stage = _tiny_stage(tmp_path, env_kwargs=("bogus:1",))
+    with pytest.raises(StageError) as info:
+        run_stages([stage], tmp_path, jobs=1, echo=lambda _: None)
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("stage sac/seed0 failed (exit code 1): error: cannot make "
+                                                      f"{ENV_ID} with env_kwargs"), message
+    assert message.endswith(f"(its log: {tmp_path / 'logs' / 'sac_seed0.log'})")
+    assert not list((tmp_path / "runs").rglob(f"{ENV_ID}_*"))  # no run folder left by the failed training

@@ -14,7 +14,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from slgail_paper.reproduce import __doc__ as DOC  # noqa: E402
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
-from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
+from sb3_slgail.cli import one_line_errors  # noqa: E402
+from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times  # noqa: E402
 from slgail_paper.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
 
 SHIPPED = Path("trained-agents")
@@ -38,6 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--output", "-o", type=Path, default=None,
                         help="run folder (default: results/shipped, or results/<budget> with --train)")
     parser.add_argument("--no-rerun", action="store_true", help="skip the Rerun recording")
+    parser.add_argument("--verbose", action="store_true",
+                        help="on an error, the traceback instead of one line (also: SB3_SLGAIL_TRACEBACK=1)")
     return parser
 
 
@@ -54,6 +57,11 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
         none under ``--agents``
     """
     args = build_parser().parse_args(argv)
+    with one_line_errors(args.verbose):
+        return _run(args, argv)
+
+
+def _run(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)

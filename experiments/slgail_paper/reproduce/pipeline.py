@@ -30,7 +30,9 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from sb3_slgail.checkpoints import latest_checkpoint
+from sb3_slgail.runs import clean_leftovers, run_complete
 from slgail_paper.reproduce.budgets import ALGORITHMS, GAIL_ALGORITHMS, Budget
+from slgail_paper.reproduce.processes import StageBusyError, StageLock
 
 __all__ = ["ENV_ID", "Stage", "plan", "run_stages", "run_folder", "stage_wall_times", "StageError"]
 
@@ -50,7 +52,12 @@ def run_folder(root: Path, algo: str, seed: int) -> Path:
 
 @dataclass
 class Stage:
-    """One unit of work: a command, the file whose existence means it is done, what it waits for."""
+    """One unit of work: a command, the file written last when it is done, what it waits for.
+
+    A training stage (``env_name`` set) is done when its zoo run folder holds the whole final save
+    (:func:`sb3_slgail.runs.run_complete`: statistics, replay buffer if any, and ``done_file``, the model
+    zip, written last); another stage when ``done_file`` exists (written atomically, last).
+    """
 
     name: str
     command: list[str]
@@ -60,6 +67,8 @@ class Stage:
     monitor: Path | None = None
     after: list[str] = field(default_factory=list)
     resumed_from: int = 0
+    env_name: str | None = None
+    cleaned: list[Path] = field(default_factory=list)
 
     def resume_command(self) -> list[str] | None:
         """Move an interrupted run folder aside; the command that resumes its newest checkpoint (or ``None``)."""
@@ -74,11 +83,18 @@ class Stage:
         while (aside := self.work_folder.with_name(f"{self.work_folder.name}.interrupted{k}")).exists():
             k += 1
         self.work_folder.rename(aside)
+        self.cleaned = clean_leftovers(aside)
         self.resumed_from = checkpoint.num_timesteps
         return [*self.command, "-i", str(aside / Path(checkpoint.model).name)]
 
     def done(self) -> bool:
+        if self.env_name is not None and self.work_folder is not None:
+            return run_complete(self.work_folder, self.env_name)
         return self.done_file.exists()
+
+    def log_name(self) -> str:
+        """The stage's name as a file name (its log ``logs/<log_name>.log``, its lock ``logs/<log_name>.lock``)."""
+        return self.name.replace("/", "_")
 
     def steps_done(self) -> int:
         """Env steps of the episodes finished so far (the zoo's ``0.monitor.csv``)."""
@@ -104,7 +120,7 @@ def _train_stage(root: Path, algo: str, seed: int, budget: Budget) -> Stage:
         command += ["--env-kwargs", *budget.env_kwargs]
     after = [f"demonstrations/seed{seed}"] if algo in GAIL_ALGORITHMS else []
     return Stage(f"{algo}/seed{seed}", command, folder / f"{ENV_ID}.zip", folder, budget.timesteps[algo],
-                 folder / "0.monitor.csv", after)
+                 folder / "0.monitor.csv", after, env_name=ENV_ID)
 
 
 def _demonstration_stage(root: Path, seed: int, budget: Budget) -> Stage:
@@ -180,6 +196,11 @@ def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds:
             while ready and len(running) < jobs:
                 stage = ready.pop(0)
                 pending.remove(stage)
+                lock = StageLock(logs / f"{stage.log_name()}.lock")
+                try:
+                    lock.acquire()  # before the stage's folder is touched: an orphan may still write there
+                except StageBusyError as exc:
+                    raise StageError(f"stage {stage.name} cannot start: {exc}") from exc
                 command = stage.command
                 if stage.work_folder is not None and stage.work_folder.exists():
                     command = stage.resume_command() or stage.command
@@ -187,8 +208,14 @@ def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds:
                         echo(f"[resume] {stage.name} from its checkpoint at step {stage.resumed_from}")
                     else:
                         echo(f"[restart] {stage.name}: no checkpoint in the unfinished run, starting again")
-                log = (logs / f"{stage.name.replace('/', '_')}.log").open("a")
-                process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env)
+                    for path in stage.cleaned:
+                        echo(f"  removed {path}, left by an interrupted save")
+                log = (logs / f"{stage.log_name()}.log").open("a")
+                try:
+                    process = lock.start(command, stdout=log, stderr=subprocess.STDOUT, env=env)
+                finally:
+                    lock.release()
+                    log.close()
                 running[stage.name] = (stage, process, time.time())
                 steps = f", {stage.total_steps} steps" if stage.total_steps else ""
                 echo(f"[start {total - len(pending)}/{total}] {stage.name}{steps} (log: {log.name})")
@@ -201,9 +228,10 @@ def run_stages(stages: Sequence[Stage], root: Path, jobs: int = 1, poll_seconds:
                 del running[name]
                 walls[name] = time.time() - started
                 if code != 0 or not stage.done():
-                    tail = (logs / f"{name.replace('/', '_')}.log").read_text(errors="replace")[-2000:]
-                    raise StageError(f"stage {name} failed (exit code {code}); its log "
-                                     f"{logs / (name.replace('/', '_') + '.log')} ends with:\n{tail}")
+                    log_path = logs / f"{stage.log_name()}.log"
+                    lines = [line for line in log_path.read_text(errors="replace").splitlines() if line.strip()]
+                    last = lines[-1].strip() if lines else "(empty log)"
+                    raise StageError(f"stage {name} failed (exit code {code}): {last} (its log: {log_path})")
                 finished.add(name)
                 echo(f"[done] {name} in {_fmt_duration(walls[name])}")
                 _record_wall_time(root, name, walls[name])
