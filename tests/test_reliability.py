@@ -731,6 +731,22 @@ def test_sigkill_mid_run_resumes_from_the_checkpoint(killed_runs):
 
 
 @pytest.mark.slow
+def test_resuming_removes_what_the_killed_save_left(killed_runs):
+    """The kill blocked the rename of ``rl_model_200_steps.zip``: its temporary file and the companions already
+    renamed (replay buffer, statistics of step 200) were left in the killed run's folder; ``-i`` removes them."""
+    run = killed_runs["runs"]["sac"]
+    left = [name for name in killed_runs["after_kill"]["sac"] if "200" in name]
+    assert sorted(re.sub(r"\.\d+\.tmp$", ".<pid>.tmp", name) for name in left) == [
+        ".rl_model_200_steps.zip.<pid>.tmp", "rl_model_replay_buffer_200_steps.pkl",
+        "rl_model_vecnormalize_200_steps.pkl"]
+    remaining = sorted(os.listdir(run))
+    assert not [name for name in remaining if "200" in name], remaining
+    assert {"rl_model_100_steps.zip", "rl_model_replay_buffer_100_steps.pkl", "rl_model_vecnormalize_100_steps.pkl"} <= set(remaining)
+    out = killed_runs["outputs"]["sac"]
+    assert all(f"Removed {run / name}, left by an interrupted save" in out for name in left), out[-3000:]
+
+
+@pytest.mark.slow
 def test_sigkill_during_a_checkpoint_write_leaves_the_previous_one_intact(killed_runs):
     run = killed_runs["runs"]["sac"]
     names = killed_runs["after_kill"]["sac"]

@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sb3_slgail.files import BadFileError
+from slgail_paper.agents import load_agent
 from slgail_paper.reproduce.analysis import (Curve, aggregate_seeds, ci95_halfwidth, convergence_step, read_curve,
                                           training_summary, verdicts)
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS, LABELS
@@ -313,8 +315,12 @@ def test_a_kill_during_the_final_save_leaves_the_stage_to_do(tmp_path: Path) -> 
     folder = stages["vecnormalize"].work_folder
     assert (folder / ENV_ID / "vecnormalize.pkl").is_file() and not (folder / f"{ENV_ID}.zip").exists()
     assert not stages["vecnormalize"].done() and not run_complete(folder, ENV_ID)
-    assert stages["model"].done() and [p.name for p in final_files(stages["model"].work_folder, ENV_ID)] == [
-        "vecnormalize.pkl", f"{ENV_ID}.zip"]
+    with pytest.raises(BadFileError, match=f"model file {re.escape(str(folder / ENV_ID))}.zip does not exist"):
+        load_agent(f"sac:{folder}")
+    done = stages["model"].work_folder
+    assert stages["model"].done() and [p.name for p in final_files(done, ENV_ID)] == ["vecnormalize.pkl", f"{ENV_ID}.zip"]
+    # At no kill point does the model load without the statistics it was trained with.
+    assert load_agent(f"sac:{done}").vec_normalize_path == done / ENV_ID / "vecnormalize.pkl"
 
 
 def _children(pid: int) -> list[int]:
