@@ -6,16 +6,22 @@ experiment's ``evaluate``, ``demonstrations``, ``replay`` and ``reproduce``) run
 exit status. With ``--verbose`` (the experiment's commands) or the
 environment variable ``SB3_SLGAIL_TRACEBACK=1`` (every command; ``train.py`` and ``enjoy.py`` keep
 rl-zoo's own ``--verbose``, an integer for SB3's logging) the exception propagates with its traceback.
+A bad option is one line too (:class:`OneLineArgumentParser`: ``error: <argparse's message> (see --help)``,
+status 2, no usage block).
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 from contextlib import contextmanager
-from typing import Iterator
+from typing import Any, Iterator, NoReturn
 
-__all__ = ["TRACEBACK_VARIABLE", "one_line", "one_line_errors", "tracebacks_requested"]
+__all__ = [
+    "ARGPARSE_WITH_ONE_LINE_ERRORS", "OneLineArgumentParser", "TRACEBACK_VARIABLE", "one_line", "one_line_errors",
+    "tracebacks_requested",
+]
 
 TRACEBACK_VARIABLE = "SB3_SLGAIL_TRACEBACK"
 """Environment variable: ``1`` shows the traceback of a failed command instead of its one-line message."""
@@ -57,3 +63,25 @@ def one_line_errors(verbose: bool = False, status: int | None = None) -> Iterato
             raise SystemExit(message) from exc
         print(message, file=sys.stderr)
         raise SystemExit(status) from exc
+
+
+class OneLineArgumentParser(argparse.ArgumentParser):
+    """``argparse.ArgumentParser`` whose usage errors are one line, ``error: <message> (see <prog> --help)``,
+    with argparse's status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
+class _ArgparseWithOneLineErrors:
+    """Stands in for the ``argparse`` module of a command we do not own (rl-zoo's ``train``/``enjoy``):
+    its ``ArgumentParser`` is :class:`OneLineArgumentParser`, everything else is argparse's."""
+
+    ArgumentParser = OneLineArgumentParser
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(argparse, name)
+
+
+ARGPARSE_WITH_ONE_LINE_ERRORS = _ArgparseWithOneLineErrors()
+"""Put in place of a module's ``argparse`` (e.g. ``rl_zoo3.train.argparse``) for one-line option errors."""

@@ -64,7 +64,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_slgail.registry import ALGORITHMS, algorithm_class
 from sb3_slgail.callbacks.checkpoint_callback import AtomicCheckpointCallback
 from sb3_slgail.checkpoints import Checkpoint, restore_replay_buffer
-from sb3_slgail.cli import one_line, one_line_errors
+from sb3_slgail.cli import ARGPARSE_WITH_ONE_LINE_ERRORS, one_line, one_line_errors
 from sb3_slgail.demonstrations import DemonstrationError
 from sb3_slgail.files import BadFileError, atomic_write, load_model, load_replay_buffer, load_vecnormalize
 from sb3_slgail.runs import clean_leftovers
@@ -620,7 +620,9 @@ def train(argv: Optional[Sequence[str]] = None) -> None:
             if storage is not None:
                 prepare_storage(storage)
             _check_trained_agent(argv[1:])
-            with _swapped(sys, "argv", argv), _swapped(rl_zoo3.train, "ExperimentManager", manager):
+            with _swapped(sys, "argv", argv), _swapped(rl_zoo3.train, "ExperimentManager", manager), _swapped(
+                rl_zoo3.train, "argparse", ARGPARSE_WITH_ONE_LINE_ERRORS
+            ):
                 rl_zoo3.train.train()
     except SystemExit as exc:
         if exc.code not in (None, 0):
@@ -645,6 +647,7 @@ def enjoy(argv: Optional[Sequence[str]] = None, create_test_env: Optional[Callab
     with (
         one_line_errors(),
         _swapped(sys, "argv", _argv("enjoy.py", argv)),
+        _swapped(rl_zoo3.enjoy, "argparse", ARGPARSE_WITH_ONE_LINE_ERRORS),
         _swapped(rl_zoo3.enjoy, "ALGOS", replay_free_algorithms()),
         _swapped(rl_zoo3.utils, "VecNormalize", _CheckedStatistics),
         _swapped(rl_zoo3.enjoy, "create_test_env", create_test_env or rl_zoo3.utils.create_test_env),

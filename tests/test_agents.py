@@ -181,3 +181,25 @@ def test_pipeline_evaluation_refuses_missing_statistics(tmp_path, tiny_sac_zip):
     run, _, missing = _normalized_run(tmp_path, tiny_sac_zip)
     with pytest.raises(ValueError, match="^" + re.escape(f"{missing}: VecNormalize statistics file does not exist")):
         evaluate_agents([AgentRun("sac", 0, run)], [0], echo=lambda _: None)
+
+
+@pytest.mark.parametrize(
+    "command, argv, message",
+    [
+        ("evaluate", ["--seeds", "x"], "argument --seeds: invalid int value: 'x'"),
+        ("evaluate", [], "give at least one --agent (or --controller computed_torque)"),
+        ("demonstrations", ["--agent", "computed_torque"], "the following arguments are required: --output"),
+        ("replay", [], "give at least one AGENT or --controller"),
+        ("reproduce", ["--jobs", "two"], "argument --jobs: invalid int value: 'two'"),
+    ],
+)
+def test_bad_options_are_one_line(command, argv, message, capsys):
+    from slgail_paper import demonstrations, evaluate, replay
+    from slgail_paper.reproduce import cli
+
+    main = {"evaluate": evaluate.main, "demonstrations": demonstrations.main, "replay": replay.main,
+            "reproduce": cli.run}[command]
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and err.startswith(f"error: {message} (see python -m slgail_paper.") and err.count("\n") == 1, err

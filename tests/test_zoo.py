@@ -255,7 +255,7 @@ def test_errors_name_the_culprit(zoo: Runs, name: str, expected: str) -> None:
     result = zoo.result(name)
     assert result.returncode != 0
     assert expected in result.stderr, result.stderr[-3000:]
-    assert "Traceback" not in result.stderr
+    assert "Traceback" not in result.stderr and "usage:" not in result.stderr  # one line, no usage block
     assert not (zoo.tmp / "errors").exists()  # failed before the zoo made a run folder
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from phantom_omni.controllers import ComputedTorqueController
 from phantom_omni.wrappers import TrainingStarts, split_legacy_env_kwargs
 
-from sb3_slgail.cli import one_line_errors
+from sb3_slgail.cli import OneLineArgumentParser, one_line_errors
 from sb3_slgail.demonstrations import collect_demonstrations, save_demonstrations
 from slgail_paper.agents import load_agent
 
@@ -26,7 +26,7 @@ __all__ = ["main"]
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m slgail_paper.demonstrations", description=__doc__,
+    parser = OneLineArgumentParser(prog="python -m slgail_paper.demonstrations", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--agent", required=True, help="computed_torque, ALGO:ZIP or ALGO:ZOO_RUN_FOLDER")
     parser.add_argument("--env", default="PhantomOmniTracking-v0")

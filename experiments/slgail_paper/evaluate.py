@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from sb3_slgail.cli import one_line_errors
+from sb3_slgail.cli import OneLineArgumentParser, one_line_errors
 from slgail_paper import general_suite
 from slgail_paper.agents import load_agent
 from slgail_paper.evaluation import PROTOCOL, PROTOCOL_INITIAL_THETA, evaluate_tracking, geometric_floor
@@ -45,7 +45,7 @@ def parse_agent(text: str) -> tuple[str | None, str]:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    parser = argparse.ArgumentParser(prog="python -m slgail_paper.evaluate", description=__doc__,
+    parser = OneLineArgumentParser(prog="python -m slgail_paper.evaluate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--agent", action="append", default=[], help="[LABEL=]SPEC; repeatable")
     parser.add_argument("--controller", choices=["computed_torque"], help="shorthand for --agent computed_torque")

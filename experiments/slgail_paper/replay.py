@@ -21,7 +21,7 @@ import zipfile
 from pathlib import Path
 
 from sb3_slgail import rerun_logging
-from sb3_slgail.cli import one_line, one_line_errors
+from sb3_slgail.cli import OneLineArgumentParser, one_line, one_line_errors
 from sb3_slgail.registry import ALGORITHMS
 from slgail_paper.agents import load_agent
 from slgail_paper.evaluate import parse_agent
@@ -57,7 +57,7 @@ def infer_spec(spec: str) -> str:
 def main(argv: list[str] | None = None) -> Path | None:
     """Run the CLI; returns the ``.rrd`` written (``None`` when streaming to a viewer)."""
 
-    parser = argparse.ArgumentParser(prog="python -m slgail_paper.replay", description=__doc__,
+    parser = OneLineArgumentParser(prog="python -m slgail_paper.replay", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("agents", nargs="*", metavar="AGENT", help="[LABEL=]SPEC of a trained model")
     parser.add_argument("--controller", action="store_true", help="add the computed-torque controller")

@@ -14,7 +14,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from slgail_paper.reproduce import __doc__ as DOC  # noqa: E402
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
-from sb3_slgail.cli import one_line_errors  # noqa: E402
+from sb3_slgail.cli import OneLineArgumentParser, one_line_errors  # noqa: E402
 from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times  # noqa: E402
 from slgail_paper.reproduce.report import evaluate_agents, pipeline_agents, shipped_agents, write_report
 
@@ -24,7 +24,7 @@ root, as ``make reproduce`` runs it). The wheel does not carry them (23 MB); ``-
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m slgail_paper.reproduce", description=DOC,
+    parser = OneLineArgumentParser(prog="python -m slgail_paper.reproduce", description=DOC,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--train", action="store_true", help="train every stage from scratch instead of "
                         "evaluating the shipped agents")
