@@ -33,13 +33,15 @@ def tracebacks_requested() -> bool:
 
 
 def one_line(exc: BaseException) -> str:
-    """``exc`` as one line: its message (prefixed with its type unless a ``ValueError`` or ``OSError``, whose
-    messages say what is wrong), the first line of a multi-line message with a hint to the rest."""
+    """``exc`` as one line: its message (prefixed with its type unless a ``ValueError``, an ``OSError`` or one
+    of this package's errors, whose messages say what is wrong), the first line of a multi-line message with a
+    hint to the rest."""
     lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
     message = lines[0] if lines else ""
     if len(lines) > 1:
         message += f" [{len(lines) - 1} more lines: {TRACEBACK_VARIABLE}=1 shows them]"
-    if not message or not isinstance(exc, (ValueError, OSError)):
+    ours = type(exc).__module__.split(".")[0] == __name__.split(".")[0]
+    if not message or not (ours or isinstance(exc, (ValueError, OSError))):
         message = f"{type(exc).__name__}: {message}" if message else type(exc).__name__
     return message
 

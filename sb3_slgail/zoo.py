@@ -25,11 +25,20 @@ with these extensions (rl_zoo3 2.2.1 lacks them):
   replay buffer and VecNormalize statistics, the step counter continued (``reset_num_timesteps=False``)
   up to the run's ``n_timesteps`` (``-n``) in all, so learning-rate schedules go on where they were.
   ``-i`` with any other zip continues training as the zoo does (``n_timesteps`` more steps, counter
-  restarted, ``replay_buffer.pkl`` of its folder if there is one). The new run gets a new folder;
-* the final model, ``replay_buffer.pkl`` and ``vecnormalize.pkl`` are written atomically too, and a
-  missing ``-i`` file, a corrupt or mismatched model, replay buffer or statistics file
-  (:class:`~sb3_slgail.files.BadFileError`) or a NaN/inf in training
-  (:class:`~sb3_slgail.common.divergence.TrainingDivergedError`) ends the command with one line naming it.
+  restarted, ``replay_buffer.pkl`` of its folder if there is one). The new run gets a new folder; the
+  folder ``-i`` reads from is first cleaned of what killed saves left there (:func:`sb3_slgail.runs.clean_leftovers`);
+* the final ``replay_buffer.pkl``, ``vecnormalize.pkl`` and, last, the model zip are written atomically
+  too: the zip marks a complete run (:func:`sb3_slgail.runs.run_complete`);
+* hyperparameter values are checked before any env is built (:func:`sb3_slgail.zoo_hyperparameters.check_values`:
+  types, schedule strings, the off-policy ranges of
+  :func:`~sb3_slgail.common.sac_base.check_off_policy_arguments`), ``reward_net_kwargs`` strings are read
+  as literals (never run), a ``-n`` that does not exceed ``learning_starts`` warns;
+* every error — a missing ``-i`` file, a corrupt or mismatched model, replay buffer or statistics file
+  (:class:`~sb3_slgail.files.BadFileError`), a bad hyperparameter, an unparsable ``-conf``, env options
+  the env refuses, an unknown env id, a bad option, a NaN/inf in training
+  (:class:`~sb3_slgail.common.divergence.TrainingDivergedError`) — ends the command with one line
+  (:mod:`sb3_slgail.cli`; ``SB3_SLGAIL_TRACEBACK=1`` for the traceback), and a run that fails before
+  training began removes the run folder it made.
 
 The ``env_kwargs`` a run used are written to its ``args.yml`` (which enjoy.py reads) and ``config.yml``.
 """

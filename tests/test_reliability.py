@@ -807,3 +807,18 @@ def test_edge_values_stay_legal(demos):
     model.learn(20)  # gradient_steps=-1: as many as env steps (SB3's meaning)
     assert model._n_updates == 20
     _build("sac_gail", demos, gamma=0.0, buffer_size=1)
+
+
+@pytest.mark.parametrize(
+    "exc, line",
+    [
+        (BadFileError("model.zip: not a zip file"), "model.zip: not a zip file"),
+        (TrainingDivergedError("critic loss", 7), "training diverged at step 7: the critic loss is not finite"),
+        (TypeError("first\n\tsecond\n"), "TypeError: first [1 more lines: SB3_SLGAIL_TRACEBACK=1 shows them]"),
+        (KeyError("k"), "KeyError: 'k'"),
+    ],
+)
+def test_errors_become_one_line(exc, line):
+    from sb3_slgail.cli import one_line
+
+    assert one_line(exc).startswith(line) and "\n" not in one_line(exc)

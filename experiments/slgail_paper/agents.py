@@ -11,6 +11,10 @@ An agent spec is one of:
   ``best_model.zip`` with ``--best``), ``<env>/vecnormalize.pkl`` and the ``env_kwargs`` of
   ``<env>/config.yml``.
 
+A zoo run whose ``config.yml`` says ``normalize`` must have its statistics file (the checkpoint's own for a
+checkpoint): a missing one is a :class:`~sb3_slgail.files.BadFileError` naming it, never an evaluation
+on raw observations.
+
 Algorithm names follow rl-zoo (``sac``, ``td3``, ``ppo``, ``tqc``, ``ppo_lstm``, ...) plus ours.
 """
 
@@ -78,10 +82,11 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
 
 
 def _statistics(run_dir: Path, env_id: str, checkpoint: Checkpoint | None) -> Path | None:
-    """The VecNormalize file of the model: a checkpoint's own (the run's final statistics, written at its end,
-    belong to another model), else ``<env>/vecnormalize.pkl`` or ``vecnormalize.pkl`` beside the zip.
+    """The VecNormalize file of the model: a checkpoint's own first (the run's final statistics, written at its
+    end, belong to another model), then ``<env>/vecnormalize.pkl``, then ``vecnormalize.pkl`` beside the zip;
+    in a run whose ``config.yml`` says ``normalize``, only the first of these (no stand-in).
 
-    :raises BadFileError: the run's ``config.yml`` says ``normalize`` and the file is missing (the policy
+    :raises BadFileError: the run's ``config.yml`` says ``normalize`` and that file is missing (the policy
         would read raw observations)
     """
     candidates = ([checkpoint.vecnormalize] if checkpoint is not None else []) + [
@@ -92,8 +97,7 @@ def _statistics(run_dir: Path, env_id: str, checkpoint: Checkpoint | None) -> Pa
         if not candidates[0].exists():
             raise BadFileError(f"{candidates[0]}: VecNormalize statistics file does not exist; {config} says the run "
                                "normalises its observations, so the policy cannot be run without them")
-    found = next((p for p in candidates if p.exists()), None)
-    return found
+    return next((p for p in candidates if p.exists()), None)
 
 
 def _check_vecnormalize(path: Path, model: Any) -> None:
