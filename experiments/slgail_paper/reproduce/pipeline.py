@@ -7,13 +7,18 @@ expert); SAC-GAIL and SL-GAIL are trained on them. Every training is its own pro
 exists is skipped; an interrupted training resumes from its newest atomic checkpoint (the zoo's
 ``--save-freq`` and ``-i rl_model_<N>_steps.zip``: model, replay buffer, statistics, step counter), its
 old folder kept beside the new one as ``<env>_1.interrupted<k>`` (the learning curve is read from both);
-one without a checkpoint starts again.
+one without a checkpoint starts again. A training counts as done only with its whole final save
+(statistics, then the model zip, written last); what a killed save left in the folder a stage resumes from
+is removed. Every child dies with the pipeline and holds ``logs/<stage>.lock`` while it runs
+(:mod:`slgail_paper.reproduce.processes`): a pipeline started again while one still runs refuses to start
+that stage.
 
 Layout under the run folder::
 
     runs/seed<S>/<algo>/PhantomOmniTracking-v0_1/   the zoo's run folder (model, config, evaluations.npz, monitor)
     demos/seed<S>/                                  the SAC-LSTM demonstrations (imitation format)
     logs/<stage>.log                                each process's output
+    logs/<stage>.lock                               held by the stage's process while it runs (its pid)
 """
 
 from __future__ import annotations
