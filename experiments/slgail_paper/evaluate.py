@@ -28,7 +28,7 @@ from typing import Any
 from sb3_slgail.cli import OneLineArgumentParser, one_line_errors
 from slgail_paper import general_suite
 from slgail_paper.agents import load_agent
-from slgail_paper.evaluation import PROTOCOL, PROTOCOL_INITIAL_THETA, evaluate_tracking, geometric_floor
+from slgail_paper.evaluation import PROTOCOL_INITIAL_THETA, evaluate_tracking, geometric_floor
 from slgail_paper.tables import all_tables
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
