@@ -440,6 +440,10 @@ def zoo_run(tmp_path_factory) -> Path:
     [
         ("model", f"{PLANT}.zip: not a zip file, or a truncated one"),
         ("vecnormalize", "vecnormalize.pkl: truncated or corrupt VecNormalize statistics file"),
+        ("missing_vecnormalize", f"VecNormalize stats {{run}}/{PLANT}/vecnormalize.pkl not found"),
+        ("other_env_vecnormalize", f"{{run}}/{PLANT}/vecnormalize.pkl: VecNormalize statistics of another env"),
+        ("weights_only", f"{{run}}/{PLANT}.zip: torch refuses a tensor file in it (weights_only=True: Unsupported "
+                         "global: GLOBAL fractions.Fraction"),
     ],
 )
 def test_enjoy_names_bad_files(tmp_path, zoo_run, case, message):
@@ -450,11 +454,50 @@ def test_enjoy_names_bad_files(tmp_path, zoo_run, case, message):
     logs = tmp_path / "logs"
     shutil.copytree(zoo_run, logs)
     run = logs / "sac" / f"{PLANT}_1"
-    bad = run / f"{PLANT}.zip" if case == "model" else run / PLANT / "vecnormalize.pkl"
-    bad.write_bytes(bad.read_bytes()[:200])
+    bad = run / f"{PLANT}.zip" if case in ("model", "weights_only") else run / PLANT / "vecnormalize.pkl"
+    if case == "missing_vecnormalize":
+        bad.unlink()
+    elif case == "other_env_vecnormalize":
+        _vecnormalize_file(tmp_path, "Pendulum-v1").replace(bad)
+    elif case == "weights_only":
+        _with_unsafe_tensor_file(bad)
+    else:
+        bad.write_bytes(bad.read_bytes()[:200])
     with pytest.raises(SystemExit) as exit_info:
         enjoy(["--algo", "sac", "--env", PLANT, "-f", str(logs), "--exp-id", "1", "--no-render", "-n", "5"])
-    assert str(exit_info.value.code).startswith("error: ") and message in str(exit_info.value.code)
+    code = str(exit_info.value.code)
+    assert code.startswith("error: ") and message.format(run=run) in code and "\n" not in code, code
+
+
+def _with_unsafe_tensor_file(model: Path) -> None:
+    """Replace the zip's ``policy.pth`` by a torch file holding a pickled object torch will not load with
+    ``weights_only=True``."""
+    import fractions
+    import io
+
+    buffer = io.BytesIO()
+    th.save({"weight": fractions.Fraction(1, 3)}, buffer)
+    with zipfile.ZipFile(model) as src:
+        entries = {name: src.read(name) for name in src.namelist()}
+    entries["policy.pth"] = buffer.getvalue()
+    with zipfile.ZipFile(model, "w") as dst:
+        for name, data in entries.items():
+            dst.writestr(name, data)
+
+
+def test_weights_only_refusal_is_one_line_naming_the_file(tmp_path, zips, capsys):
+    from slgail_paper import evaluate
+
+    bad = tmp_path / "unsafe.zip"
+    bad.write_bytes(zips["sac"].read_bytes())
+    _with_unsafe_tensor_file(bad)
+    with pytest.raises(BadFileError, match="^" + re.escape(f"{bad}: torch refuses a tensor file in it")) as info:
+        load_model(SAC, bad)
+    assert "\n" not in str(info.value)
+    with pytest.raises(SystemExit):
+        evaluate.main(["--agent", f"sac:{bad}"])
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: cannot load sac model from {bad}: torch refuses") and err.count("\n") == 1, err
 
 
 # ------------------------------------------------------------------------------------------ divergence
@@ -688,6 +731,22 @@ def test_sigkill_mid_run_resumes_from_the_checkpoint(killed_runs):
 
 
 @pytest.mark.slow
+def test_resuming_removes_what_the_killed_save_left(killed_runs):
+    """The kill blocked the rename of ``rl_model_200_steps.zip``: its temporary file and the companions already
+    renamed (replay buffer, statistics of step 200) were left in the killed run's folder; ``-i`` removes them."""
+    run = killed_runs["runs"]["sac"]
+    left = [name for name in killed_runs["after_kill"]["sac"] if "200" in name]
+    assert sorted(re.sub(r"\.\d+\.tmp$", ".<pid>.tmp", name) for name in left) == [
+        ".rl_model_200_steps.zip.<pid>.tmp", "rl_model_replay_buffer_200_steps.pkl",
+        "rl_model_vecnormalize_200_steps.pkl"]
+    remaining = sorted(os.listdir(run))
+    assert not [name for name in remaining if "200" in name], remaining
+    assert {"rl_model_100_steps.zip", "rl_model_replay_buffer_100_steps.pkl", "rl_model_vecnormalize_100_steps.pkl"} <= set(remaining)
+    out = killed_runs["outputs"]["sac"]
+    assert all(f"Removed {run / name}, left by an interrupted save" in out for name in left), out[-3000:]
+
+
+@pytest.mark.slow
 def test_sigkill_during_a_checkpoint_write_leaves_the_previous_one_intact(killed_runs):
     run = killed_runs["runs"]["sac"]
     names = killed_runs["after_kill"]["sac"]
@@ -705,3 +764,61 @@ def test_sigkill_during_a_checkpoint_write_leaves_the_previous_one_intact(killed
     assert (final.num_timesteps, final._num_timesteps_at_start, final._total_timesteps) == (300, 100, 300)
     assert final.replay_buffer.size() == 300
     np.testing.assert_array_equal(final.replay_buffer.observations[:100], model.replay_buffer.observations[:100])
+
+
+# ------------------------------------------------------------------------------------------ constructor arguments
+
+BAD_ARGUMENTS = [
+    (dict(buffer_size=0), "buffer_size must be >= 1, got 0"),
+    (dict(buffer_size=-5), "buffer_size must be >= 1, got -5"),
+    (dict(gamma=-0.1), "gamma must be in [0, 1], got -0.1"),
+    (dict(gamma=1.5), "gamma must be in [0, 1], got 1.5"),
+    (dict(tau=0.0), "tau must be in (0, 1], got 0.0"),
+    (dict(tau=1.5), "tau must be in (0, 1], got 1.5"),
+    (dict(learning_starts=-1), "learning_starts must be >= 0, got -1"),
+    (dict(gradient_steps=0), "gradient_steps must be >= 1 or -1 (as many as env steps), got 0"),
+    (dict(batch_size=0), "batch_size must be >= 1, got 0"),
+]
+
+
+def _build(algo: str, demos, **kwargs):
+    if algo == "sac_gail":
+        return SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, disc_batch_size=32, policy_kwargs=SMALL_NET,
+                       **{**SMALL, **kwargs})
+    return tiny_recurrent(cls={"recurrent_sac": RecurrentSAC, "slgail": SLGAIL}[algo], **(
+        {"demonstrations": demos, "disc_batch_size": 32} if algo == "slgail" else {}), **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, message", BAD_ARGUMENTS, ids=[next(iter(k)) + str(next(iter(k.values()))) for k, _ in BAD_ARGUMENTS])
+@pytest.mark.parametrize("algo", ["recurrent_sac", "sac_gail", "slgail"])
+def test_out_of_range_arguments_are_refused_by_name(demos, algo, kwargs, message):
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        _build(algo, demos, **kwargs)
+
+
+@pytest.mark.parametrize("algo", ["recurrent_sac", "slgail"])
+def test_a_buffer_shorter_than_a_window_is_refused(demos, algo):
+    with pytest.raises(ValueError, match=re.escape("buffer_size (5) must be >= sequence_length (8)")):
+        _build(algo, demos, buffer_size=5)
+
+
+def test_edge_values_stay_legal(demos):
+    model = _build("recurrent_sac", demos, gamma=1.0, tau=1.0, learning_starts=0, gradient_steps=-1, buffer_size=8)
+    model.learn(20)  # gradient_steps=-1: as many as env steps (SB3's meaning)
+    assert model._n_updates == 20
+    _build("sac_gail", demos, gamma=0.0, buffer_size=1)
+
+
+@pytest.mark.parametrize(
+    "exc, line",
+    [
+        (BadFileError("model.zip: not a zip file"), "model.zip: not a zip file"),
+        (TrainingDivergedError("critic loss", 7), "training diverged at step 7: the critic loss is not finite"),
+        (TypeError("first\n\tsecond\n"), "TypeError: first [1 more lines: SB3_SLGAIL_TRACEBACK=1 shows them]"),
+        (KeyError("k"), "KeyError: 'k'"),
+    ],
+)
+def test_errors_become_one_line(exc, line):
+    from sb3_slgail.cli import one_line
+
+    assert one_line(exc).startswith(line) and "\n" not in one_line(exc)

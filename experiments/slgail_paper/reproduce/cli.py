@@ -14,8 +14,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from slgail_paper.reproduce import __doc__ as DOC  # noqa: E402
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
-from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times
-from slgail_paper.reproduce.report import evaluate_agents, evaluate_suite, pipeline_agents, shipped_agents, write_report
+from sb3_slgail.cli import OneLineArgumentParser, one_line_errors  # noqa: E402
+from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times  # noqa: E402
+from slgail_paper.reproduce.report import evaluate_agents, evaluate_suite, pipeline_agents, shipped_agents, write_report  # noqa: E402
 
 SHIPPED = Path("trained-agents")
 """Where the shipped agents are looked for by default: ``trained-agents/`` of the current folder (the repository
@@ -23,7 +24,7 @@ root, as ``make reproduce`` runs it). The wheel does not carry them (23 MB); ``-
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m slgail_paper.reproduce", description=DOC,
+    parser = OneLineArgumentParser(prog="python -m slgail_paper.reproduce", description=DOC,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--train", action="store_true", help="train every stage from scratch instead of "
                         "evaluating the shipped agents")
@@ -40,6 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-rerun", action="store_true", help="skip the Rerun recording")
     parser.add_argument("--no-suite", action="store_true", help="skip the generalisation suite (other references, "
                         "speeds and starts; about 20 s per agent)")
+    parser.add_argument("--verbose", action="store_true",
+                        help="on an error, the traceback instead of one line (also: SB3_SLGAIL_TRACEBACK=1)")
     return parser
 
 
@@ -56,6 +59,11 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
         none under ``--agents``
     """
     args = build_parser().parse_args(argv)
+    with one_line_errors(args.verbose):
+        return _run(args, argv)
+
+
+def _run(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)
