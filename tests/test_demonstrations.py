@@ -124,3 +124,63 @@ def test_malicious_jsonpickle_infos_are_never_decoded(tmp_path, pendulum_demos):
 
     _ = serialize.load(str(tmp_path / "evil"))[0].infos[0]
     assert marker.exists()
+
+
+# ------------------------------------------------------------------------------ the episodes of the expert's run
+
+def _zoo_run(folder, env_wrapper):
+    """A zoo run folder of an (untrained) SAC whose config.yml trains with ``env_wrapper``."""
+    import yaml
+    from stable_baselines3 import SAC
+
+    import phantom_omni  # noqa: F401  (registers the env)
+
+    env_id = "PhantomOmniTracking-v0"
+    folder.mkdir(parents=True)
+    SAC("MlpPolicy", gym.make(env_id), buffer_size=1, seed=0).save(folder / f"{env_id}.zip")
+    (folder / env_id).mkdir()
+    config = {"env_kwargs": {"max_episode_steps": 20}, "policy": "MlpPolicy", "env_wrapper": env_wrapper}
+    (folder / env_id / "config.yml").write_text(yaml.safe_dump(config))
+    return folder
+
+
+def _first_observations(path):
+    return np.stack([t.obs[0] for t in load_demonstrations(path)])
+
+
+def test_demonstrations_follow_the_training_episodes_of_the_experts_run(tmp_path):
+    """A run trained through a start wrapper (today's zoo configs) is demonstrated in those episodes, not in copies
+    of one protocol episode; ``--env-wrapper null`` asks for the protocol's."""
+    from slgail_paper.demonstrations import main
+
+    run = _zoo_run(tmp_path / "run", [{"phantom_omni.wrappers.TrainingStarts": {
+        "start_near_reference": True, "random_reference_phase": True, "initial_noise": 0.05}}])
+    main(["--agent", f"sac:{run}", "--episodes", "3", "--output", str(tmp_path / "demos")])
+    starts = _first_observations(tmp_path / "demos")
+    assert not np.allclose(starts[0], starts[1]) and not np.allclose(starts[1], starts[2])
+    main(["--agent", f"sac:{run}", "--episodes", "2", "--env-wrapper", "null", "--output", str(tmp_path / "protocol")])
+    protocol = _first_observations(tmp_path / "protocol")
+    np.testing.assert_allclose(protocol[0], protocol[1])
+    np.testing.assert_allclose(protocol[0][:3], [0.3, 0.3, 0.8], rtol=1e-6)
+
+
+def test_computed_torque_demonstrates_the_general_task_distribution(tmp_path):
+    from slgail_paper.demonstrations import main
+
+    main(["--agent", "computed_torque", "--episodes", "3", "--env-kwargs", '{"max_episode_steps": 30}',
+          "--env-wrapper", '"phantom_omni.wrappers.RandomTasks"', "--output", str(tmp_path / "ct")])
+    demos = load_demonstrations(tmp_path / "ct")
+    targets = np.stack([t.obs[0][12:15] for t in demos])  # x_d(0): a new reference each episode
+    assert len(demos) == 3 and not np.allclose(targets[0], targets[1])
+
+
+def test_a_wrapper_that_does_not_exist_is_one_line(tmp_path, capsys):
+    from slgail_paper.demonstrations import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["--agent", "computed_torque", "--episodes", "1", "--env-wrapper", '"phantom_omni.wrappers.NoSuchWrapper"',
+              "--output", str(tmp_path / "x")])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "NoSuchWrapper" in err and "\n" not in err
+    assert not (tmp_path / "x").exists()

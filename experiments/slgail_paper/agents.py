@@ -8,8 +8,9 @@ An agent spec is one of:
 * ``ALGO:FOLDER/rl_model_N_steps.zip`` — a ``--save-freq`` checkpoint of a zoo run: its own
   ``rl_model_vecnormalize_N_steps.pkl`` (not the run's final statistics) and the run's ``env_kwargs``;
 * ``ALGO:FOLDER`` — an rl-zoo run folder ``logs/<algo>/<env>_<n>/``: its ``<env>.zip`` (or
-  ``best_model.zip`` with ``--best``), ``<env>/vecnormalize.pkl`` and the ``env_kwargs`` of
-  ``<env>/config.yml``.
+  ``best_model.zip`` with ``--best``), ``<env>/vecnormalize.pkl`` and the ``env_kwargs`` and
+  ``env_wrapper`` of ``<env>/config.yml`` (the training episodes: the evaluation protocol never applies
+  them, demonstrations are recorded in them).
 
 A zoo run whose ``config.yml`` says ``normalize`` must have its statistics file (the checkpoint's own for a
 checkpoint): a missing one is a :class:`~sb3_slgail.files.BadFileError` naming it, never an evaluation
@@ -22,16 +23,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
+import gymnasium as gym
 from phantom_omni.controllers import ComputedTorqueController
+from rl_zoo3.utils import get_wrapper_class
 
 from sb3_slgail.checkpoints import Checkpoint
 from sb3_slgail.files import BadFileError, load_model, read_vecnormalize
 from sb3_slgail.registry import algorithm_class
 from sb3_slgail.runs import normalizes, read_zoo_yaml
 
-__all__ = ["LoadedAgent", "load_agent", "read_zoo_yaml", "zoo_env_kwargs"]
+__all__ = ["LoadedAgent", "load_agent", "read_zoo_yaml", "zoo_env_kwargs", "make_env_wrapper"]
 
 @dataclass
 class LoadedAgent:
@@ -42,6 +45,9 @@ class LoadedAgent:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     vec_normalize_path: Path | None = None
     source: str = ""
+    env_wrapper: Any = None
+    """The run's ``env_wrapper`` (rl-zoo's syntax: a class path, a ``{path: kwargs}`` mapping or a list of them;
+    ``None``: none), e.g. its training-start or task-distribution wrapper; :func:`make_env_wrapper` builds it."""
 
 
 def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTracking-v0", best: bool = False) -> LoadedAgent:
@@ -58,17 +64,17 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
     cls = algorithm_class(algo)
     path = Path(raw_path)
     env_kwargs: dict[str, Any] = {}
+    env_wrapper: Any = None
     if path.is_dir():
         zip_name = "best_model.zip" if best else f"{env_id}.zip"
         run_dir, zip_path = path, path / zip_name
-        config = run_dir / env_id / "config.yml"
-        if config.exists():
-            env_kwargs = zoo_env_kwargs(config)
     else:
         run_dir, zip_path = path.parent, path
     checkpoint = Checkpoint.from_model_path(zip_path)
-    if checkpoint is not None and (run_dir / env_id / "config.yml").exists():
-        env_kwargs = zoo_env_kwargs(run_dir / env_id / "config.yml")
+    config = run_dir / env_id / "config.yml"
+    if (path.is_dir() or checkpoint is not None) and config.exists():
+        env_kwargs = zoo_env_kwargs(config)
+        env_wrapper = read_zoo_yaml(config).get("env_wrapper")
     if not zip_path.exists():
         raise BadFileError(f"model file {zip_path} does not exist")
     try:
@@ -78,7 +84,7 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
     vecnorm = _statistics(run_dir, env_id, checkpoint)
     if vecnorm is not None:
         _check_vecnormalize(vecnorm, model)
-    return LoadedAgent(model, label or algo, env_kwargs, vecnorm, source=str(zip_path))
+    return LoadedAgent(model, label or algo, env_kwargs, vecnorm, source=str(zip_path), env_wrapper=env_wrapper)
 
 
 def _statistics(run_dir: Path, env_id: str, checkpoint: Checkpoint | None) -> Path | None:
@@ -116,3 +122,16 @@ def zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
     if not isinstance(env_kwargs, dict):
         raise ValueError(f"env_kwargs in {config_path} must be a mapping, got {type(env_kwargs).__name__}")
     return env_kwargs
+
+
+def make_env_wrapper(spec: Any) -> Callable[[gym.Env], gym.Env] | None:
+    """The wrapper an ``env_wrapper`` entry of a zoo config names (rl-zoo's own reading of it), or ``None``.
+
+    :raises ValueError: the entry names no importable wrapper class
+    """
+    if spec is None or spec == []:
+        return None
+    try:
+        return get_wrapper_class({"env_wrapper": spec})
+    except (ImportError, AttributeError, AssertionError, ValueError, TypeError) as exc:
+        raise ValueError(f"env_wrapper {spec!r} names no wrapper class: {exc}") from None
