@@ -12,3 +12,7 @@ sac:
 recurrent_sac:
   negdist: {base: general}
   exp: {base: general, env_kwargs: {reward: exp}}
+
+slgail:
+  # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
+  negdist: {base: general}
