@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Dict, List, Optional, Tuple, Type, Union
+from contextlib import contextmanager
+from typing import Any, ClassVar, Dict, Iterator, List, Optional, Sequence, Tuple, Type, Union
 
 import numpy as np
 import torch as th
@@ -11,13 +12,57 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
-from stable_baselines3.common.utils import FloatSchedule, polyak_update, update_learning_rate
+from stable_baselines3.common.utils import FloatSchedule, update_learning_rate
 from stable_baselines3.sac import SAC
 from stable_baselines3.sac.policies import SACPolicy
 
 from sb3_slgail.common.divergence import DivergenceCallback, check_tensor
 
-__all__ = ["SACBase"]
+__all__ = ["SACBase", "frozen", "polyak_update", "prefer_fused_adam"]
+
+FUSED_ADAM_DEVICE_TYPES = ("cpu", "cuda")
+"""Devices whose fused Adam kernel this code uses (torch has one for both)."""
+
+
+@contextmanager
+def frozen(parameters: Sequence[th.nn.Parameter]) -> Iterator[None]:
+    """Build the graph without gradients for ``parameters`` (restored on exit): the actor loss needs
+    dQ/da, not the critic's weight gradients, which SB3 computes and then discards (the next critic
+    step zeroes them before its backward pass)."""
+    for parameter in parameters:
+        parameter.requires_grad_(False)
+    try:
+        yield
+    finally:
+        for parameter in parameters:
+            parameter.requires_grad_(True)
+
+
+def polyak_update(params: Sequence[th.Tensor], target_params: Sequence[th.Tensor], tau: float) -> None:
+    """SB3's ``polyak_update`` (``target ← (1 − τ) target + τ param``, the same two in-place operations in
+    the same order) on all tensors at once (``torch._foreach_*``) instead of one Python iteration each."""
+    if len(params) != len(target_params):
+        raise ValueError(f"polyak_update: {len(params)} parameters for {len(target_params)} target parameters")
+    if not params:
+        return
+    with th.no_grad():
+        th._foreach_mul_(target_params, 1 - tau)
+        th._foreach_add_(target_params, params, alpha=tau)
+
+
+def prefer_fused_adam(optimizer: th.optim.Optimizer) -> None:
+    """Let an ``Adam``/``AdamW`` whose parameter groups leave ``fused`` unset (``None``: torch's default, the
+    one-kernel-per-parameter loop on CPU) use torch's fused kernel: the same update in one call per
+    group. Its floating-point order differs, so parameters differ from the loop's in the last bits
+    (about 1e-7 relative per step). An explicit ``fused=False`` or ``foreach=True`` is kept, as are
+    ``differentiable`` groups and devices without the kernel. Optimizers are read at each ``step``, so
+    this also applies to optimizers restored from a saved model."""
+    if type(optimizer) not in (th.optim.Adam, th.optim.AdamW):
+        return
+    for group in optimizer.param_groups:
+        supported = all(p.device.type in FUSED_ADAM_DEVICE_TYPES and p.is_floating_point() for p in group["params"])
+        if group.get("fused") is None and not group.get("foreach") and not group.get("differentiable") and supported:
+            group["fused"] = True
 
 
 class SACBase(SAC):
@@ -153,6 +198,15 @@ class SACBase(SAC):
         update_learning_rate(self.critic.optimizer, self.qf_lr_schedule(1))
         if self.ent_coef_optimizer is not None:
             update_learning_rate(self.ent_coef_optimizer, self.ent_coef_lr_schedule(1))
+        self._prefer_fused_optimizers()
+
+    def set_parameters(self, *args: Any, **kwargs: Any) -> None:
+        super().set_parameters(*args, **kwargs)
+        self._prefer_fused_optimizers()  # a loaded optimizer state brings the saved groups' settings
+
+    def _prefer_fused_optimizers(self) -> None:
+        for optimizer in self._optimizers():
+            prefer_fused_adam(optimizer)
 
     def _optimizers(self) -> List[th.optim.Optimizer]:
         return [self.actor.optimizer, self.critic.optimizer] + (
@@ -210,7 +264,7 @@ class SACBase(SAC):
             for key, value in self._gradient_step(batch).items():
                 records[key].append(value)
             if gradient_step % self.target_update_interval == 0:
-                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(list(self.critic.parameters()), list(self.critic_target.parameters()), self.tau)
                 polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
 
         self._n_updates += gradient_steps
@@ -218,6 +272,10 @@ class SACBase(SAC):
         for key, values in records.items():
             if values:
                 self.logger.record(f"train/{key}", np.mean(values))
+
+    def _critic_parameters(self) -> List[th.nn.Parameter]:
+        """What the critic's optimizer trains (not a features extractor shared with the actor)."""
+        return [parameter for group in self.critic.optimizer.param_groups for parameter in group["params"]]
 
     def _gradient_step(self, batch: ReplayBufferSamples) -> Dict[str, float]:
         """One SAC update on a flat batch: temperature, critic, actor (SB3's order and losses)."""
@@ -247,7 +305,8 @@ class SACBase(SAC):
         critic_loss = 0.5 * sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values)
         records["critic_loss"] = self._optimizer_step(self.critic.optimizer, critic_loss, "critic loss")  # type: ignore[arg-type]
 
-        min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
+        with frozen(self._critic_parameters()):
+            min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
         actor_loss = (ent_coef * log_prob - min_q_pi).mean()
         records["actor_loss"] = self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
         return records

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from contextlib import contextmanager
-from typing import Any, ClassVar, Dict, Iterator, List, NamedTuple, Optional, Tuple, Type, TypeVar, Union
+from typing import Any, ClassVar, Dict, List, NamedTuple, Optional, Tuple, Type, TypeVar, Union
 
 import numpy as np
 import torch as th
@@ -19,7 +18,7 @@ from sb3_slgail.common.recurrent_types import (
     SequenceReplayBufferSamples,
     observation_batch_shape,
 )
-from sb3_slgail.common.sac_base import SACBase
+from sb3_slgail.common.sac_base import SACBase, frozen
 from sb3_slgail.common.sequence_buffer import DictSequenceReplayBuffer, SequenceReplayBuffer
 from sb3_slgail.recurrent_sac.policies import (
     CnnLstmPolicy,
@@ -55,19 +54,6 @@ class _RecurrentStepWriter:
 
     def add(self, *transition: Any) -> None:
         self.buffer.add(*transition, episode_start=self.episode_start, hidden_state=self.hidden_state)
-
-
-@contextmanager
-def frozen(parameters: List[th.nn.Parameter]) -> Iterator[None]:
-    """Build the graph without gradients for ``parameters`` (restored on exit): the actor loss needs
-    dQ/da, not the critic's weight gradients, which SB3 computes and then discards."""
-    for parameter in parameters:
-        parameter.requires_grad_(False)
-    try:
-        yield
-    finally:
-        for parameter in parameters:
-            parameter.requires_grad_(True)
 
 
 def _observation_history(batch: SequenceReplayBufferSamples) -> Observations:
@@ -410,8 +396,7 @@ class RecurrentSAC(SACBase):
         critic_states: Optional[LSTMStates],
     ) -> float:
         """One step on ``mean_t (α log π(a_t|h_t) − min_k Q_k(s_t, a_t))`` with the just-updated critic."""
-        critic_parameters = [p for group in self.critic.optimizer.param_groups for p in group["params"]]
-        with frozen(critic_parameters):
+        with frozen(self._critic_parameters()):
             min_q_pi = self.critic(batch.observations, actions_pi, critic_states).min(dim=-1).values
         actor_loss = masked_mean(ent_coef * log_prob - min_q_pi, batch.mask)
         return self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
