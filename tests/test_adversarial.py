@@ -6,6 +6,7 @@ import pytest
 import torch as th
 from imitation.rewards.reward_nets import BasicRewardNet, BasicShapedRewardNet
 
+import phantom_omni  # noqa: F401  (registers PhantomOmniTracking-v0, which one test names)
 from pendulum_expert import PendulumExpert
 from sb3_slgail.demonstrations import DemonstrationError, collect_demonstrations, flatten_transitions
 from sb3_slgail.slgail import REWARD_FORMS, SACGAIL, SLGAIL, AdversarialReward
