@@ -120,3 +120,32 @@ def test_polyak_update_is_sb3s():
     assert all(th.equal(t, e) for t, e in zip(targets, expected))
     with pytest.raises(ValueError, match="2 parameters for 1 target"):
         polyak_update(params, targets[:1], 0.005)
+
+
+@pytest.mark.parametrize("shape", [(256, 7), (1, 1), (16, 3)])
+def test_squashed_gaussian_is_sb3s_bit_for_bit(shape):
+    """The same actions, log-probabilities and gradients as SB3's distribution, from the same random draws."""
+    from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
+
+    from sb3_slgail.common.distributions import squashed_gaussian_action_log_prob, squashed_gaussian_actions
+
+    gen = th.Generator().manual_seed(shape[0])
+    mean_data, log_std_data = th.randn(shape, generator=gen), th.randn(shape, generator=gen).clamp(-3, 1)
+    results = []
+    for ours in (False, True):
+        mean, log_std = mean_data.clone().requires_grad_(), log_std_data.clone().requires_grad_()
+        th.manual_seed(4)
+        if ours:
+            actions, log_prob = squashed_gaussian_action_log_prob(mean, log_std, 1e-6)
+            sampled = squashed_gaussian_actions(mean, log_std)
+            mode = squashed_gaussian_actions(mean, log_std, deterministic=True)
+        else:
+            dist = SquashedDiagGaussianDistribution(shape[1])
+            actions, log_prob = dist.log_prob_from_params(mean, log_std)
+            sampled = dist.actions_from_params(mean, log_std)
+            mode = dist.actions_from_params(mean, log_std, deterministic=True)
+        (log_prob.sum() + actions.sum()).backward()
+        results.append([actions, log_prob, sampled, mode, mean.grad, log_std.grad, th.randn(3)])
+    for sb3, ours in zip(*results):
+        assert th.equal(sb3, ours)
+    assert results[0][1].shape == (shape[0],)

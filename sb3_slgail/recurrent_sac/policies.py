@@ -27,6 +27,7 @@ from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, SACPolicy
 from torch import nn
 from torch.nn.utils.rnn import pack_padded_sequence
 
+from sb3_slgail.common.distributions import squashed_gaussian_action_log_prob, squashed_gaussian_actions
 from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, Observations, map_observations, observation_batch_shape
 
 
@@ -147,7 +148,8 @@ class LstmActor(BasePolicy):
         """Squashed actions ``(n, T, action_dim)`` in [-1, 1] and the state after the last step."""
         mean_actions, log_std, states = self.get_action_dist_params(obs, lstm_states)
         shape = mean_actions.shape
-        actions = self.action_dist.actions_from_params(
+        # SB3's SquashedDiagGaussianDistribution.actions_from_params, bit for bit, without its Normal's argument checks
+        actions = squashed_gaussian_actions(
             mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1]), deterministic=deterministic
         )
         return actions.reshape(shape), states
@@ -156,8 +158,8 @@ class LstmActor(BasePolicy):
         """Sampled squashed actions ``(n, T, action_dim)``, their log-probabilities ``(n, T)`` and the last state."""
         mean_actions, log_std, states = self.get_action_dist_params(obs, lstm_states)
         shape = mean_actions.shape
-        actions, log_prob = self.action_dist.log_prob_from_params(
-            mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1])
+        actions, log_prob = squashed_gaussian_action_log_prob(  # SB3's log_prob_from_params, bit for bit
+            mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1]), self.action_dist.epsilon
         )
         return actions.reshape(shape), log_prob.reshape(shape[:-1]), states
 
