@@ -79,6 +79,12 @@ class SACBase(SAC):
         critic      ½ Σ_k mean (Q_k(s, a) − y)²,  y = r + γ (1 − d)(min_k Q'_k(s', a') − α log π(a'|s')),  a' ~ π(·|s')
         actor       mean(α log π(ã|s) − min_k Q_k(s, ã)),  ã ~ π(·|s)
 
+    The numbers are SB3's (``tests/test_sac_base_equivalence.py``), computed with less work: Adam optimizers
+    left at torch's default use its fused kernel (:func:`prefer_fused_adam`; the only change in the numbers,
+    in the last bits), the Polyak update runs on all tensors at once (:func:`polyak_update`), the actor loss
+    builds no gradient for the critic's weights (:func:`frozen`), and SB3's squashed Gaussian is computed
+    without a ``torch.distributions.Normal`` (:mod:`sb3_slgail.common.distributions`).
+
     Divergence: unless ``check_divergence`` is ``False`` (an attribute), every ``learn`` adds a
     :class:`~sb3_slgail.common.divergence.DivergenceCallback` (a NaN/inf action, observation or reward
     stops training before it is stored) and every loss is checked before its optimizer step
