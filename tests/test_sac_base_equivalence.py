@@ -1,10 +1,11 @@
 """SACBase's update is SB3's SAC update: on the same seed, networks and replay buffer, K gradient steps
 of ``SACBase.train`` give the losses and parameters of ``stable_baselines3.SAC.train``.
 
-SACBase computes it faster (fused Adam, Polyak on all tensors at once, no critic weight gradients in
-the actor loss). The fused Adam kernel orders its floating-point operations differently from torch's
-per-parameter loop, so the numbers agree to ``rtol=1e-5`` (measured: about 1e-7 after 25 steps), not
-bit for bit; the test also runs SB3's SAC with fused Adam to show that everything else is exact.
+SACBase computes it with less work (fused Adam, Polyak on all tensors at once, no critic weight gradients
+in the actor loss, SB3's squashed Gaussian without torch's argument checks). The fused Adam kernel orders
+its floating-point operations differently from torch's per-parameter loop, so the numbers agree to
+``rtol=1e-5``, not bit for bit; the test also runs SB3's SAC with fused Adam to show that everything else
+is exact.
 """
 
 import copy
@@ -13,8 +14,10 @@ import numpy as np
 import pytest
 import torch as th
 from stable_baselines3 import SAC
+from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution, StateDependentNoiseDistribution
 from stable_baselines3.common.logger import configure
 
+from sb3_slgail.common.distributions import UncheckedSquashedDiagGaussianDistribution
 from sb3_slgail.common.sac_base import SACBase, polyak_update, prefer_fused_adam
 
 GRADIENT_STEPS = 25
@@ -123,29 +126,28 @@ def test_polyak_update_is_sb3s():
 
 
 @pytest.mark.parametrize("shape", [(256, 7), (1, 1), (16, 3)])
-def test_squashed_gaussian_is_sb3s_bit_for_bit(shape):
+def test_unchecked_squashed_gaussian_is_sb3s_bit_for_bit(shape):
     """The same actions, log-probabilities and gradients as SB3's distribution, from the same random draws."""
-    from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
-
-    from sb3_slgail.common.distributions import squashed_gaussian_action_log_prob, squashed_gaussian_actions
-
     gen = th.Generator().manual_seed(shape[0])
     mean_data, log_std_data = th.randn(shape, generator=gen), th.randn(shape, generator=gen).clamp(-3, 1)
     results = []
-    for ours in (False, True):
+    for cls in (SquashedDiagGaussianDistribution, UncheckedSquashedDiagGaussianDistribution):
         mean, log_std = mean_data.clone().requires_grad_(), log_std_data.clone().requires_grad_()
+        dist = cls(shape[1])
         th.manual_seed(4)
-        if ours:
-            actions, log_prob = squashed_gaussian_action_log_prob(mean, log_std, 1e-6)
-            sampled = squashed_gaussian_actions(mean, log_std)
-            mode = squashed_gaussian_actions(mean, log_std, deterministic=True)
-        else:
-            dist = SquashedDiagGaussianDistribution(shape[1])
-            actions, log_prob = dist.log_prob_from_params(mean, log_std)
-            sampled = dist.actions_from_params(mean, log_std)
-            mode = dist.actions_from_params(mean, log_std, deterministic=True)
+        actions, log_prob = dist.log_prob_from_params(mean, log_std)
+        sampled = dist.actions_from_params(mean, log_std)
+        mode = dist.actions_from_params(mean, log_std, deterministic=True)
         (log_prob.sum() + actions.sum()).backward()
         results.append([actions, log_prob, sampled, mode, mean.grad, log_std.grad, th.randn(3)])
     for sb3, ours in zip(*results):
         assert th.equal(sb3, ours)
-    assert results[0][1].shape == (shape[0],)
+    assert not dist.distribution._validate_args
+
+
+def test_sac_base_actor_skips_the_checks_and_gsde_keeps_its_distribution():
+    model = SACBase("MlpPolicy", "Pendulum-v1", device="cpu")
+    assert type(model.actor.action_dist) is UncheckedSquashedDiagGaussianDistribution
+    assert model.actor.action_dist.epsilon == SquashedDiagGaussianDistribution(1).epsilon
+    sde = SACBase("MlpPolicy", "Pendulum-v1", device="cpu", use_sde=True)
+    assert type(sde.actor.action_dist) is StateDependentNoiseDistribution

@@ -14,9 +14,9 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
 from stable_baselines3.common.utils import FloatSchedule, update_learning_rate
 from stable_baselines3.sac import SAC
-from stable_baselines3.sac.policies import Actor, SACPolicy
+from stable_baselines3.sac.policies import SACPolicy
 
-from sb3_slgail.common.distributions import is_squashed_gaussian, squashed_gaussian_action_log_prob
+from sb3_slgail.common.distributions import without_argument_checks
 from sb3_slgail.common.divergence import DivergenceCallback, check_tensor
 
 __all__ = ["SACBase", "frozen", "polyak_update", "prefer_fused_adam"]
@@ -82,8 +82,9 @@ class SACBase(SAC):
     The numbers are SB3's (``tests/test_sac_base_equivalence.py``), computed with less work: Adam optimizers
     left at torch's default use its fused kernel (:func:`prefer_fused_adam`; the only change in the numbers,
     in the last bits), the Polyak update runs on all tensors at once (:func:`polyak_update`), the actor loss
-    builds no gradient for the critic's weights (:func:`frozen`), and SB3's squashed Gaussian is computed
-    without a ``torch.distributions.Normal`` (:mod:`sb3_slgail.common.distributions`).
+    builds no gradient for the critic's weights (:func:`frozen`), and SB3's squashed Gaussian builds its
+    ``torch.distributions.Normal`` without torch's argument checks (:mod:`sb3_slgail.common.distributions`;
+    a NaN is caught by the divergence checks below).
 
     Divergence: unless ``check_divergence`` is ``False`` (an attribute), every ``learn`` adds a
     :class:`~sb3_slgail.common.divergence.DivergenceCallback` (a NaN/inf action, observation or reward
@@ -206,6 +207,8 @@ class SACBase(SAC):
         if self.ent_coef_optimizer is not None:
             update_learning_rate(self.ent_coef_optimizer, self.ent_coef_lr_schedule(1))
         self._prefer_fused_optimizers()
+        # SB3's squashed Gaussian without torch's per-call argument checks: same numbers, rollouts and updates
+        self.actor.action_dist = without_argument_checks(self.actor.action_dist)
 
     def set_parameters(self, *args: Any, **kwargs: Any) -> None:
         super().set_parameters(*args, **kwargs)
@@ -284,21 +287,11 @@ class SACBase(SAC):
         """What the critic's optimizer trains (not a features extractor shared with the actor)."""
         return [parameter for group in self.critic.optimizer.param_groups for parameter in group["params"]]
 
-    def _action_log_prob(self, observations: Any) -> Tuple[th.Tensor, th.Tensor]:
-        """``self.actor.action_log_prob(observations)``; for SB3's own actor and squashed Gaussian (not gSDE),
-        the same numbers computed without building a ``torch.distributions.Normal`` (its argument checks
-        cost more than the arithmetic; :mod:`sb3_slgail.common.distributions`)."""
-        actor = self.actor
-        if type(actor).action_log_prob is Actor.action_log_prob and not self.use_sde and is_squashed_gaussian(actor.action_dist):
-            mean_actions, log_std, _ = actor.get_action_dist_params(observations)
-            return squashed_gaussian_action_log_prob(mean_actions, log_std, actor.action_dist.epsilon)
-        return actor.action_log_prob(observations)
-
     def _gradient_step(self, batch: ReplayBufferSamples) -> Dict[str, float]:
         """One SAC update on a flat batch: temperature, critic, actor (SB3's order and losses)."""
         if self.use_sde:
             self.actor.reset_noise()  # log_std may have changed since the last gradient step
-        actions_pi, log_prob = self._action_log_prob(batch.observations)
+        actions_pi, log_prob = self.actor.action_log_prob(batch.observations)
         log_prob = log_prob.reshape(-1, 1)
         records: Dict[str, float] = {}
 
@@ -313,7 +306,7 @@ class SACBase(SAC):
             records["ent_coef"] = ent_coef.item()
 
         with th.no_grad():
-            next_actions, next_log_prob = self._action_log_prob(batch.next_observations)
+            next_actions, next_log_prob = self.actor.action_log_prob(batch.next_observations)
             next_q_values = th.cat(self.critic_target(batch.next_observations, next_actions), dim=1)
             next_q_values = next_q_values.min(dim=1, keepdim=True).values - ent_coef * next_log_prob.reshape(-1, 1)
             target_q_values = batch.rewards + (1 - batch.dones) * self.gamma * next_q_values

@@ -12,7 +12,6 @@ from typing import Any, Dict, List, Optional, Tuple, Type, Union
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
 from stable_baselines3.common.policies import BasePolicy, ContinuousCritic
 from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.torch_layers import (
@@ -27,7 +26,7 @@ from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, SACPolicy
 from torch import nn
 from torch.nn.utils.rnn import pack_padded_sequence
 
-from sb3_slgail.common.distributions import squashed_gaussian_action_log_prob, squashed_gaussian_actions
+from sb3_slgail.common.distributions import UncheckedSquashedDiagGaussianDistribution
 from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, Observations, map_observations, observation_batch_shape
 
 
@@ -118,7 +117,8 @@ class LstmActor(BasePolicy):
         action_dim = get_action_dim(self.action_space)
         self.mu = nn.Linear(last_layer_dim, action_dim)
         self.log_std = nn.Linear(last_layer_dim, action_dim)
-        self.action_dist = SquashedDiagGaussianDistribution(action_dim)
+        # SB3's SquashedDiagGaussianDistribution, without torch's per-call argument checks (same numbers)
+        self.action_dist = UncheckedSquashedDiagGaussianDistribution(action_dim)
 
     def _get_constructor_parameters(self) -> Dict[str, Any]:
         data = super()._get_constructor_parameters()
@@ -148,8 +148,7 @@ class LstmActor(BasePolicy):
         """Squashed actions ``(n, T, action_dim)`` in [-1, 1] and the state after the last step."""
         mean_actions, log_std, states = self.get_action_dist_params(obs, lstm_states)
         shape = mean_actions.shape
-        # SB3's SquashedDiagGaussianDistribution.actions_from_params, bit for bit, without its Normal's argument checks
-        actions = squashed_gaussian_actions(
+        actions = self.action_dist.actions_from_params(
             mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1]), deterministic=deterministic
         )
         return actions.reshape(shape), states
@@ -158,8 +157,8 @@ class LstmActor(BasePolicy):
         """Sampled squashed actions ``(n, T, action_dim)``, their log-probabilities ``(n, T)`` and the last state."""
         mean_actions, log_std, states = self.get_action_dist_params(obs, lstm_states)
         shape = mean_actions.shape
-        actions, log_prob = squashed_gaussian_action_log_prob(  # SB3's log_prob_from_params, bit for bit
-            mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1]), self.action_dist.epsilon
+        actions, log_prob = self.action_dist.log_prob_from_params(
+            mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1])
         )
         return actions.reshape(shape), log_prob.reshape(shape[:-1]), states
 
