@@ -16,9 +16,10 @@ import torch as th
 from stable_baselines3 import SAC
 from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution, StateDependentNoiseDistribution
 from stable_baselines3.common.logger import configure
+from stable_baselines3.common.utils import polyak_update as sb3_polyak_update
 
 from sb3_slgail.common.distributions import UncheckedSquashedDiagGaussianDistribution
-from sb3_slgail.common.sac_base import SACBase, polyak_update, prefer_fused_adam
+from sb3_slgail.common.sac_base import SACBase, frozen, polyak_update, prefer_fused_adam
 
 GRADIENT_STEPS = 25
 SETTINGS = {
@@ -112,8 +113,6 @@ def test_prefer_fused_adam_keeps_an_explicit_choice():
 
 
 def test_polyak_update_is_sb3s():
-    from stable_baselines3.common.utils import polyak_update as sb3_polyak_update
-
     rng = th.Generator().manual_seed(0)
     params = [th.randn(5, 4, generator=rng), th.randn(4, generator=rng)]
     targets = [th.randn(5, 4, generator=rng), th.randn(4, generator=rng)]
@@ -151,3 +150,10 @@ def test_sac_base_actor_skips_the_checks_and_gsde_keeps_its_distribution():
     assert model.actor.action_dist.epsilon == SquashedDiagGaussianDistribution(1).epsilon
     sde = SACBase("MlpPolicy", "Pendulum-v1", device="cpu", use_sde=True)
     assert type(sde.actor.action_dist) is StateDependentNoiseDistribution
+
+
+def test_frozen_restores_each_parameters_own_flag():
+    trained_, fixed = th.nn.Parameter(th.zeros(2)), th.nn.Parameter(th.zeros(2), requires_grad=False)
+    with frozen([trained_, fixed]):
+        assert not trained_.requires_grad and not fixed.requires_grad
+    assert trained_.requires_grad and not fixed.requires_grad

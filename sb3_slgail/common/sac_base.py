@@ -27,16 +27,17 @@ FUSED_ADAM_DEVICE_TYPES = ("cpu", "cuda")
 
 @contextmanager
 def frozen(parameters: Sequence[th.nn.Parameter]) -> Iterator[None]:
-    """Build the graph without gradients for ``parameters`` (restored on exit): the actor loss needs
-    dQ/da, not the critic's weight gradients, which SB3 computes and then discards (the next critic
-    step zeroes them before its backward pass)."""
+    """Build the graph without gradients for ``parameters`` (each one's ``requires_grad`` restored on exit):
+    the actor loss needs dQ/da, not the critic's weight gradients, which SB3 computes and then discards
+    (the next critic step zeroes them before its backward pass)."""
+    previous = [parameter.requires_grad for parameter in parameters]
     for parameter in parameters:
         parameter.requires_grad_(False)
     try:
         yield
     finally:
-        for parameter in parameters:
-            parameter.requires_grad_(True)
+        for parameter, requires_grad in zip(parameters, previous):
+            parameter.requires_grad_(requires_grad)
 
 
 def polyak_update(params: Sequence[th.Tensor], target_params: Sequence[th.Tensor], tau: float) -> None:
@@ -54,8 +55,8 @@ def polyak_update(params: Sequence[th.Tensor], target_params: Sequence[th.Tensor
 def prefer_fused_adam(optimizer: th.optim.Optimizer) -> None:
     """Let an ``Adam``/``AdamW`` whose parameter groups leave ``fused`` unset (``None``: torch's default, the
     one-kernel-per-parameter loop on CPU) use torch's fused kernel: the same update in one call per
-    group. Its floating-point order differs, so parameters differ from the loop's in the last bits
-    (about 1e-7 relative per step). An explicit ``fused=False`` or ``foreach=True`` is kept, as are
+    group. Its floating-point order differs, so parameters differ from the loop's in the last bits.
+    An explicit ``fused=False`` or ``foreach=True`` is kept, as are
     ``differentiable`` groups and devices without the kernel. Optimizers are read at each ``step``, so
     this also applies to optimizers restored from a saved model."""
     if type(optimizer) not in (th.optim.Adam, th.optim.AdamW):
