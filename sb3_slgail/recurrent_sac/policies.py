@@ -12,7 +12,6 @@ from typing import Any, Dict, List, Optional, Tuple, Type, Union
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.distributions import SquashedDiagGaussianDistribution
 from stable_baselines3.common.policies import BasePolicy, ContinuousCritic
 from stable_baselines3.common.preprocessing import get_action_dim
 from stable_baselines3.common.torch_layers import (
@@ -27,6 +26,7 @@ from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, SACPolicy
 from torch import nn
 from torch.nn.utils.rnn import pack_padded_sequence
 
+from sb3_slgail.common.distributions import UncheckedSquashedDiagGaussianDistribution
 from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, Observations, map_observations, observation_batch_shape
 
 
@@ -117,7 +117,8 @@ class LstmActor(BasePolicy):
         action_dim = get_action_dim(self.action_space)
         self.mu = nn.Linear(last_layer_dim, action_dim)
         self.log_std = nn.Linear(last_layer_dim, action_dim)
-        self.action_dist = SquashedDiagGaussianDistribution(action_dim)
+        # SB3's SquashedDiagGaussianDistribution, without torch's per-call argument checks (same numbers)
+        self.action_dist = UncheckedSquashedDiagGaussianDistribution(action_dim)
 
     def _get_constructor_parameters(self) -> Dict[str, Any]:
         data = super()._get_constructor_parameters()
