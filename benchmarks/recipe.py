@@ -25,7 +25,8 @@ import yaml
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from slgail_paper.sweep import SweepRun, export, load_variants, report, run_sweep, variant_config  # noqa: E402
+from slgail_paper.sweep import (  # noqa: E402
+    SweepRun, export, load_variants, report, run_sweep, sweep_settings, variant_config, write_record)
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "recipe"
@@ -51,7 +52,8 @@ def main(argv: list[str] | None = None) -> None:
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="train variants (skips finished runs, resumes interrupted ones)")
     exp = sub.add_parser("export", help="copy finished agents into the zoo layout (trained-agents/)")
-    for p in (run, exp):
+    collect = sub.add_parser("collect", help="write the records of runs from their folders as they are (no training)")
+    for p in (run, exp, collect):
         p.add_argument("--algo", default="sac")
         p.add_argument("--variants", nargs="+", required=True)
         p.add_argument("--seeds", nargs="+", type=int, default=[0])
@@ -59,8 +61,9 @@ def main(argv: list[str] | None = None) -> None:
         p.add_argument("--tag", default="", help="suffix of the algorithm's name in results (e.g. _ct: demonstrations "
                                                  "of computed torque); needed with --params")
         p.add_argument("--logs", type=Path, default=LOGS)
-    run.add_argument("--eval-every", type=int, default=10_000, help="protocol evaluation and checkpoint interval (env steps)")
-    run.add_argument("--demonstrations", default=None, help="demonstration folder (GAIL algorithms)")
+    for p in (run, collect):
+        p.add_argument("--eval-every", type=int, default=10_000, help="protocol evaluation and checkpoint interval (env steps)")
+        p.add_argument("--demonstrations", default=None, help="demonstration folder (GAIL algorithms)")
     run.add_argument("--params", nargs="+", default=None, metavar="KEY:VALUE",
                      help="train.py -params overriding the variant's hyperparameters, e.g. gradient_penalty:0 (needs --tag)")
     run.add_argument("--jobs", type=int, default=1)
@@ -98,6 +101,15 @@ def main(argv: list[str] | None = None) -> None:
                 print(f"exported {r.name} to {export(r, args.to, args.steps, args.results)}")
             except ValueError as exc:
                 raise SystemExit(str(exc)) from None
+        return
+    if args.command == "collect":
+        demonstrations = None if args.demonstrations is None else str(Path(args.demonstrations).resolve())
+        for r in _runs(args, variants):
+            rec = write_record(*sweep_settings(r, variants, args.eval_every, demonstrations), args.steps,
+                               args.eval_every, args.results, demonstrations)
+            print(f"{r.name}: {len(rec['curve'])} evaluations, last at step "
+                  f"{rec['curve'][-1]['step'] if rec['curve'] else '-'}, complete: {rec['complete']}")
+        print(report(args.results, command=REPORT_COMMAND))
         return
     if args.params and not args.tag:
         raise SystemExit("--params changes the variant: give the runs a --tag to keep their results apart")

@@ -230,3 +230,28 @@ def test_the_committed_recipe_results_stay_readable(tmp_path):
     summary = sweep.report(tmp_path)
     assert summary.count("\n| ") - 1 == len({(json.loads(p.read_text())["algo"], json.loads(p.read_text())["config"])
                                              for p in committed})
+
+
+def _curve_folder(folder: Path, start: int, steps: list[int], complete: bool) -> None:
+    folder.mkdir(parents=True)
+    point = lambda s: {"step": s, "wall_time": s / 100, "aae": [1e-3] * 3, "rmse": [2e-3] * 3, "aat": [0.1] * 3,  # noqa: E731
+                       "return": -1.0}
+    (folder / CURVE_FILE).write_text(json.dumps({"start_step": start, "curve": [point(s) for s in steps],
+                                                 "final": None, "complete": complete}))
+
+
+def test_collect_joins_the_curves_of_a_run_still_going_or_killed(recipe, tmp_path):
+    """A resumed folder's points replace the older folder's from its start step; wall time runs on; collect writes
+    the record of a run that has not finished (the sweep that trained it may have been killed)."""
+    logs = tmp_path / "logs"
+    run = sweep.SweepRun("sac", "vecnorm_exp_short", 3, logs)
+    parent = run.folder / "sac"
+    _curve_folder(parent / "PhantomOmniTracking-v0_1", 0, [100, 200, 300], complete=False)  # killed after 300
+    _curve_folder(parent / "PhantomOmniTracking-v0_2", 200, [300, 400], complete=False)  # resumed from 200
+    recipe.main(["--results", str(tmp_path / "results"), "collect", "--variants", "vecnorm_exp_short", "--seeds", "3",
+                 "--steps", "1000", "--logs", str(logs)])
+    record = json.loads((tmp_path / "results" / "sac__vecnorm_exp_short__seed3.json").read_text())
+    assert [p["step"] for p in record["curve"]] == [100, 200, 300, 400]
+    assert [p["wall_time"] for p in record["curve"]] == [1.0, 2.0, 5.0, 6.0]  # 2 s to the resume point, then its own
+    assert record["resumed_at"] == [200] and not record["complete"]
+    assert "| sac | vecnorm_exp_short | 400 | 1 (0 complete) |" in (tmp_path / "results" / "summary.md").read_text()

@@ -49,6 +49,8 @@ __all__ = [
     "apply_variant",
     "variant_config",
     "run_sweep",
+    "write_record",
+    "sweep_settings",
     "report",
     "export",
 ]
@@ -283,14 +285,7 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
         if demonstrations is None or not Path(demonstrations).is_dir():
             raise ValueError(f"the GAIL algorithms need --demonstrations FOLDER (got {demonstrations!r})")
         demonstrations = str(Path(demonstrations).resolve())
-    todo: list[tuple[SweepRun, dict[str, Any]]] = []
-    for run in runs:
-        entry = variant_config(run.algo, run.variant, variants, eval_every, run.env_id)
-        params = list(run.params)
-        if run.algo in GAIL_ALGOS:
-            params.append(f"demonstrations:'{demonstrations}'")
-        run = SweepRun(**{**run.__dict__, "params": params})
-        todo.append((run, {"zoo_config": entry, "params": params}))
+    todo = [sweep_settings(run, variants, eval_every, demonstrations) for run in runs]
     pending = []
     for run, settings in todo:
         if run.is_complete(steps):
@@ -299,6 +294,7 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
         run.folder.mkdir(parents=True, exist_ok=True)
         _write_text_atomic(run.config_path, yaml.safe_dump({run.env_id: settings["zoo_config"]}, sort_keys=False))
         pending.append(run)
+    settings_of = {run.name: settings for run, settings in todo}
     running: list[tuple[SweepRun, subprocess.Popen, Any]] = []
     failed: list[str] = []
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -313,6 +309,8 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
             running.append((run, subprocess.Popen([*TRAIN_COMMAND, *argv], stdout=log, stderr=subprocess.STDOUT, env=env), log))
         if running:
             time.sleep(poll_seconds)
+        for run, _, _ in running:  # the records grow as the runs do: a killed sweep keeps its curves so far
+            write_record(run, settings_of[run.name], steps, eval_every, results, demonstrations)
         for item in list(running):
             run, process, log = item
             if process.poll() is None:
@@ -325,15 +323,29 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
                 print(f"[{run.name}] failed (exit {process.returncode}): {' | '.join(tail)}", flush=True)
             else:
                 print(f"[{run.name}] done", flush=True)
-    records = []
-    for run, settings in todo:
-        rec = run.record(steps, settings, demonstrations, user_command(run.command(steps, eval_every)))
-        if rec["curve"]:
-            _write_json(Path(results) / f"{run.name}.json", rec)
-        records.append(rec)
+    records = [write_record(run, settings, steps, eval_every, results, demonstrations) for run, settings in todo]
     if failed:
         raise RuntimeError(f"training failed for {', '.join(failed)} (see <logs>/<run>/train.log)")
     return records
+
+
+def write_record(run: SweepRun, settings: dict[str, Any], steps: int, eval_every: int, results: Path,
+                 demonstrations: Optional[str] = None) -> dict[str, Any]:
+    """Write ``<results>/<run name>.json`` from the run's folders as they are now (nothing if it has no curve yet)."""
+    rec = run.record(steps, settings, demonstrations, user_command(run.command(steps, eval_every)))
+    if rec["curve"]:
+        _write_json(Path(results) / f"{run.name}.json", rec)
+    return rec
+
+
+def sweep_settings(run: SweepRun, variants: Mapping[str, Mapping[str, Any]], eval_every: int,
+                   demonstrations: Optional[str] = None) -> tuple[SweepRun, dict[str, Any]]:
+    """The run with its ``-params`` completed (the GAIL demonstrations) and its settings record."""
+    entry = variant_config(run.algo, run.variant, variants, eval_every, run.env_id)
+    params = list(run.params)
+    if run.algo in GAIL_ALGOS:
+        params.append(f"demonstrations:'{demonstrations}'")
+    return SweepRun(**{**run.__dict__, "params": params}), {"zoo_config": entry, "params": params}
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
