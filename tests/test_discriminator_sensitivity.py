@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -16,17 +14,15 @@ from phantom_omni.controllers import ComputedTorqueController
 from sb3_slgail.demonstrations import collect_demonstrations, save_demonstrations
 from sb3_slgail.slgail import SACGAIL
 
+from benchmark_scripts import load_benchmark
+
 ROOT = Path(__file__).resolve().parent.parent
 ENV_KWARGS = {"max_episode_steps": 60}
 
 
 @pytest.fixture(scope="module")
 def bench():
-    spec = importlib.util.spec_from_file_location("discriminator_sensitivity", ROOT / "benchmarks" / "discriminator_sensitivity.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["discriminator_sensitivity"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("discriminator_sensitivity.py", "discriminator_sensitivity")
 
 
 def test_shift_moves_position_and_error_together(bench):

@@ -2,23 +2,19 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
+
+from benchmark_scripts import load_benchmark
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
 def pendulum():
-    spec = importlib.util.spec_from_file_location("pendulum_benchmark", ROOT / "benchmarks" / "pendulum_novel.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["pendulum_benchmark"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("pendulum_novel.py", "pendulum_benchmark")
 
 
 def _run_file(folder: Path, algo: str, seed: int, curve: list[float]) -> None:

@@ -4,9 +4,7 @@ trained by ``train.py``, scored by :class:`slgail_paper.protocol_callback.Protoc
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -20,6 +18,8 @@ from slgail_paper import sweep
 from slgail_paper.agents import load_agent
 from slgail_paper.protocol_callback import CURVE_FILE, ProtocolEvalCallback, read_curve
 
+from benchmark_scripts import load_benchmark
+
 ROOT = Path(__file__).resolve().parent.parent
 VARIANTS = sweep.load_variants(ROOT / "benchmarks" / "recipe_variants.yml")
 GENERAL_VARIANTS = sweep.load_variants(ROOT / "benchmarks" / "general_variants.yml")
@@ -28,11 +28,7 @@ TINY = ["learning_starts:100", "buffer_size:10000"]
 
 @pytest.fixture(scope="module")
 def recipe():
-    spec = importlib.util.spec_from_file_location("recipe_sweep", ROOT / "benchmarks" / "recipe.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["recipe_sweep"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("recipe.py", "recipe_sweep")
 
 
 # ------------------------------------------------------------------------------------------------ variants

@@ -2,23 +2,19 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
+
+from benchmark_scripts import load_benchmark
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
 def ttq():
-    spec = importlib.util.spec_from_file_location("time_to_quality", ROOT / "benchmarks" / "time_to_quality.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["time_to_quality"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("time_to_quality.py", "time_to_quality")
 
 
 def _record(algo, seed, aae_mm_per_step):
