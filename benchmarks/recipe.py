@@ -49,6 +49,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--variants-file", type=Path, default=VARIANTS)
     parser.add_argument("--results", type=Path, default=RESULTS)
+    parser.add_argument("--title", default="Training-recipe ablation", help="heading of the results' summary.md")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="train variants (skips finished runs, resumes interrupted ones)")
     exp = sub.add_parser("export", help="copy finished agents into the zoo layout (trained-agents/)")
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
 
     if args.command == "report":
-        print(report(args.results, command=REPORT_COMMAND))
+        print(report(args.results, args.title, command=REPORT_COMMAND))
         return
     try:
         variants = load_variants(args.variants_file)
@@ -109,7 +110,7 @@ def main(argv: list[str] | None = None) -> None:
                                args.eval_every, args.results, demonstrations)
             print(f"{r.name}: {len(rec['curve'])} evaluations, last at step "
                   f"{rec['curve'][-1]['step'] if rec['curve'] else '-'}, complete: {rec['complete']}")
-        print(report(args.results, command=REPORT_COMMAND))
+        print(report(args.results, args.title, command=REPORT_COMMAND))
         return
     if args.params and not args.tag:
         raise SystemExit("--params changes the variant: give the runs a --tag to keep their results apart")
@@ -118,7 +119,7 @@ def main(argv: list[str] | None = None) -> None:
                   demonstrations=args.demonstrations, jobs=args.jobs)
     except (ValueError, RuntimeError) as exc:
         raise SystemExit(str(exc)) from None
-    print(report(args.results, command=REPORT_COMMAND))
+    print(report(args.results, args.title, command=REPORT_COMMAND))
 
 
 if __name__ == "__main__":
