@@ -109,6 +109,15 @@ def temporary_files(folder: PathLike, name_prefix: str) -> Iterator[Path]:
     return Path(folder).glob(f".{name_prefix}*.tmp")
 
 
+_TEMPORARY_NAME = re.compile(r"^\..+\.(?P<pid>\d+)\.tmp$")
+
+
+def temporary_owner(path: PathLike) -> Optional[int]:
+    """The pid of the process whose :func:`atomic_write` made the temporary file ``path`` (``None``: not one)."""
+    match = _TEMPORARY_NAME.match(Path(path).name)
+    return None if match is None else int(match["pid"])
+
+
 # ------------------------------------------------------------------------------------------ model zips
 
 

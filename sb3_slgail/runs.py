@@ -22,11 +22,12 @@ from typing import Any, Dict, List, Union
 
 import yaml
 
+from sb3_slgail.files import temporary_owner
+
 __all__ = ["clean_leftovers", "final_files", "leftovers", "normalizes", "read_zoo_yaml", "run_complete"]
 
 PathLike = Union[str, os.PathLike]
 
-_TEMPORARY = re.compile(r"^\..+\.(?P<pid>\d+)\.tmp$")
 _COMPANION = re.compile(r"^(?P<prefix>.+)_(replay_buffer|vecnormalize)_(?P<steps>\d+)_steps\.pkl$")
 
 
@@ -106,7 +107,7 @@ def _alive(pid: int) -> bool:
 
 def _temporary_files(folder: Path) -> List[Path]:
     folders = [folder, *(child for child in folder.iterdir() if child.is_dir())] if folder.is_dir() else []
-    return [path for sub in folders for path in sub.iterdir() if _TEMPORARY.match(path.name)]
+    return [path for sub in folders for path in sub.iterdir() if temporary_owner(path) is not None]
 
 
 def leftovers(folder: PathLike) -> List[Path]:
@@ -119,7 +120,7 @@ def leftovers(folder: PathLike) -> List[Path]:
     """
     folder = Path(folder)
     temporary = _temporary_files(folder)
-    if any(_alive(int(_TEMPORARY.match(path.name)["pid"])) for path in temporary):  # type: ignore[index]
+    if any(_alive(temporary_owner(path)) for path in temporary):  # type: ignore[arg-type]
         return []
     found = list(temporary)
     for path in folder.glob("*_steps.pkl") if folder.is_dir() else []:

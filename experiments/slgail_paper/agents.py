@@ -73,8 +73,8 @@ def load_agent(spec: str, label: str | None = None, env_id: str = "PhantomOmniTr
     checkpoint = Checkpoint.from_model_path(zip_path)
     config = run_dir / env_id / "config.yml"
     if (path.is_dir() or checkpoint is not None) and config.exists():
-        env_kwargs = zoo_env_kwargs(config)
-        env_wrapper = read_zoo_yaml(config).get("env_wrapper")
+        entries = read_zoo_yaml(config)
+        env_kwargs, env_wrapper = _env_kwargs(entries, config), entries.get("env_wrapper")
     if not zip_path.exists():
         raise BadFileError(f"model file {zip_path} does not exist")
     try:
@@ -118,7 +118,11 @@ def _check_vecnormalize(path: Path, model: Any) -> None:
 
 def zoo_env_kwargs(config_path: Path) -> dict[str, Any]:
     """``env_kwargs`` from an rl-zoo ``config.yml``, read without executing any YAML python tag."""
-    env_kwargs = read_zoo_yaml(config_path).get("env_kwargs") or {}
+    return _env_kwargs(read_zoo_yaml(config_path), config_path)
+
+
+def _env_kwargs(entries: dict[str, Any], config_path: Path) -> dict[str, Any]:
+    env_kwargs = entries.get("env_kwargs") or {}
     if not isinstance(env_kwargs, dict):
         raise ValueError(f"env_kwargs in {config_path} must be a mapping, got {type(env_kwargs).__name__}")
     return env_kwargs

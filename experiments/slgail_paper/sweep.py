@@ -119,8 +119,13 @@ def apply_variant(entry: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[
     return _merged(entry, changes)
 
 
+def _wrapper_list(wrappers: Any) -> list[Any]:
+    """A zoo ``env_wrapper`` value (``None``, one entry or a list of them) as a list."""
+    return [] if wrappers is None else list(wrappers if isinstance(wrappers, list) else [wrappers])
+
+
 def _with_training_starts(wrappers: Any, changes: Optional[Mapping[str, Any]]) -> list[Any]:
-    wrappers = [] if wrappers is None else list(wrappers if isinstance(wrappers, list) else [wrappers])
+    wrappers = _wrapper_list(wrappers)
     index = next((i for i, w in enumerate(wrappers) if _wrapper_name(w) == TRAINING_STARTS), None)
     if changes is None:
         return [w for i, w in enumerate(wrappers) if i != index]
@@ -143,9 +148,9 @@ def _wrapper_name(wrapper: Any) -> Optional[str]:
 
 def training_starts_options(entry: Mapping[str, Any]) -> Optional[dict[str, Any]]:
     """The :data:`TRAINING_STARTS` options of a zoo entry (``None``: no such wrapper)."""
-    for wrapper in _with_training_starts(entry.get("env_wrapper"), {}):
+    for wrapper in _wrapper_list(entry.get("env_wrapper")):
         if _wrapper_name(wrapper) == TRAINING_STARTS:
-            return dict(wrapper[TRAINING_STARTS])
+            return {} if isinstance(wrapper, str) else dict(wrapper[TRAINING_STARTS] or {})
     return None
 
 
@@ -294,6 +299,7 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
         _write_text_atomic(run.config_path, yaml.safe_dump({run.env_id: settings["zoo_config"]}, sort_keys=False))
         pending.append(run)
     settings_of = {run.name: settings for run, settings in todo}
+    written: dict[str, dict[str, Any]] = {}
     running: list[tuple[SweepRun, subprocess.Popen, Any]] = []
     failed: list[str] = []
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -309,7 +315,8 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
         if running:
             time.sleep(poll_seconds)
         for run, _, _ in running:  # the records grow as the runs do: a killed sweep keeps its curves so far
-            write_record(run, settings_of[run.name], steps, eval_every, results, demonstrations)
+            written[run.name] = write_record(run, settings_of[run.name], steps, eval_every, results, demonstrations,
+                                             unless=written.get(run.name))
         for item in list(running):
             run, process, log = item
             if process.poll() is None:
@@ -329,10 +336,11 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
 
 
 def write_record(run: SweepRun, settings: dict[str, Any], steps: int, eval_every: int, results: Path,
-                 demonstrations: Optional[str] = None) -> dict[str, Any]:
-    """Write ``<results>/<run name>.json`` from the run's folders as they are now (nothing if it has no curve yet)."""
+                 demonstrations: Optional[str] = None, unless: Optional[dict[str, Any]] = None) -> dict[str, Any]:
+    """Write ``<results>/<run name>.json`` from the run's folders as they are now (nothing if it has no curve yet,
+    or if the record equals ``unless``, the one written last)."""
     rec = run.record(steps, settings, demonstrations, user_command(run.command(steps, eval_every)))
-    if rec["curve"]:
+    if rec["curve"] and rec != unless:
         _write_json(Path(results) / f"{run.name}.json", rec)
     return rec
 
