@@ -3,10 +3,14 @@
 ``benchmarks/results/shipped/results.json`` (written with ``report.md`` by ``python -m slgail_paper.reproduce``)
 records every agent's DFENV metrics per evaluation seed. DFENV is deterministic (deterministic policy,
 no disturbance, fixed start), so a fresh DFENV evaluation of each shipped zip on the report's seeds must
-give the same numbers (within 1e-6 m and N·m): these tests fail when a shipped zip, its
-``vecnormalize.pkl`` or ``config.yml``, the env or the evaluation changes without the report being
-regenerated. The seeds are evaluated side by side as the report did: a recurrent policy's float32
-arithmetic depends on the batch (one seed alone moves SAC-LSTM's AAT by ~6e-6 N·m).
+give the same numbers: these tests fail when a shipped zip, its ``vecnormalize.pkl`` or
+``config.yml``, the env or the evaluation changes without the report being regenerated. The seeds are
+evaluated side by side as the report did: a recurrent policy's float32 arithmetic depends on the batch
+(one seed alone moves SAC-LSTM's AAT by ~6e-6 N·m). It also depends on the CPU: torch picks other float32
+kernels on an AVX-512 machine than on an AVX2 one, and over 3000 closed-loop steps SAC-LSTM's AAT moves
+by 4e-5 of its value (7e-6 N·m). So a fresh number must equal the recorded one within 0.1 % (plus 1e-6
+for values near zero): far tighter than the report prints (0.1 mm, 0.01 N·m), far looser than the
+CPU's rounding, and far from what a changed zip, env or evaluation does to a 3000-step rollout.
 """
 
 from __future__ import annotations
@@ -26,7 +30,8 @@ RESULTS = REPO / "benchmarks" / "results" / "shipped" / "results.json"
 AGENTS = REPO / "trained-agents"
 ENV_ID = "PhantomOmniTracking-v0"
 ALGO_OF = {label: algo for algo, label in LABELS.items()}
-TOLERANCE = 1e-6  # m (errors) and N·m (torques)
+RELATIVE_TOLERANCE = 1e-3  # of the recorded value: float32 kernels differ between CPUs
+ABSOLUTE_TOLERANCE = 1e-6  # m (errors) and N·m (torques), for values near zero
 
 pytestmark = pytest.mark.skipif(not RESULTS.exists() or not AGENTS.is_dir(),
                                 reason="needs the source checkout (benchmarks/results/shipped, trained-agents/)")
@@ -65,7 +70,8 @@ def test_dfenv_numbers_equal_a_fresh_evaluation_of_the_shipped_zip(report, label
         per_seed = np.array(recorded[metric]["per_seed"])
         np.testing.assert_allclose(per_seed, per_seed[:1].repeat(len(per_seed), 0), rtol=0, atol=1e-12,
                                    err_msg=f"{label} {metric}: DFENV differs between evaluation seeds")
-        np.testing.assert_allclose(fresh[metric]["per_seed"], per_seed, rtol=0, atol=TOLERANCE,
+        np.testing.assert_allclose(fresh[metric]["per_seed"], per_seed, rtol=RELATIVE_TOLERANCE,
+                                   atol=ABSOLUTE_TOLERANCE,
                                    err_msg=f"{label} DFENV {metric}: the shipped zip no longer scores what "
                                            "benchmarks/results/shipped/results.json says; regenerate the report")
 
