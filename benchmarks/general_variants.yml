@@ -6,13 +6,17 @@
 # generalisation suite scores the checkpoints: benchmarks/general_curve.py on the run folders.
 
 sac:
-  negdist: {base: general}
-  exp: {base: general, env_kwargs: {reward: exp}}
+  negdist: {base: general, env_kwargs: {reward: negative_distance}}
+  exp: {base: general}
 
 recurrent_sac:
-  negdist: {base: general}
-  exp: {base: general, env_kwargs: {reward: exp}}
+  negdist: {base: general, env_kwargs: {reward: negative_distance}}
+  exp: {base: general}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
+  negdist: {base: general}
+
+sac_gail:
+  # --demonstrations: as slgail's
   negdist: {base: general}

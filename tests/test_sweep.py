@@ -3,6 +3,7 @@ trained by ``train.py``, scored by :class:`slgail_paper.protocol_callback.Protoc
 
 from __future__ import annotations
 
+import copy
 import importlib
 import json
 from pathlib import Path
@@ -183,6 +184,40 @@ def test_a_sweep_trains_through_the_zoo_resumes_and_exports(recipe, tmp_path):
     with pytest.raises(SystemExit, match="exists"):
         recipe.main(["--results", str(results), "export", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds",
                      "0", "--steps", "900", "--tag", "_t", "--logs", str(logs), "--to", str(tmp_path / "agents")])
+
+
+def test_a_run_is_not_resumed_under_a_changed_variant(recipe, tmp_path):
+    """A run folder holds training under the zoo config it was started with; when the variant has changed since,
+    the sweep stops before training anything and names the keys, instead of joining two configurations."""
+    logs, results = tmp_path / "logs", tmp_path / "results"
+    run = sweep.SweepRun("sac", "vecnorm_exp_short", 0, logs)
+    _, settings = sweep.sweep_settings(run, VARIANTS, eval_every=300)
+    run.folder.mkdir(parents=True)
+    run.config_path.write_text(yaml.safe_dump({run.env_id: settings["zoo_config"]}, sort_keys=False))
+    (run.folder / "sac" / f"{run.env_id}_1").mkdir(parents=True)  # trained before
+    sweep.check_same_config(run, settings["zoo_config"])  # same variant: goes on
+
+    changed = copy.deepcopy(VARIANTS)
+    changed["sac"]["vecnorm_exp_short"] = {"gamma": 0.9, "env_kwargs": {"reward": "reciprocal"}}
+    with pytest.raises(ValueError, match=r"sac__vecnorm_exp_short__seed0.*differs: env_kwargs\.reward, gamma"):
+        sweep.run_sweep([run], changed, steps=600, eval_every=300, results=results)
+    assert not (run.folder / "train.log").exists() and not results.exists()  # nothing trained, nothing written
+    assert yaml.safe_load(run.config_path.read_text())[run.env_id] == settings["zoo_config"]  # its config kept
+
+    variants_file = tmp_path / "variants.yml"
+    variants_file.write_text(yaml.safe_dump(changed))
+    with pytest.raises(SystemExit, match="Give the changed variant a new name"):
+        recipe.main(["--variants-file", str(variants_file), "--results", str(results), "run", "--algo", "sac",
+                     "--variants", "vecnorm_exp_short", "--seeds", "0", "--steps", "600", "--logs", str(logs)])
+    # Never trained (no zoo run folder yet): a rewritten config is only a new start.
+    (run.folder / "sac" / f"{run.env_id}_1").rmdir()
+    sweep.check_same_config(run, {"gamma": 0.5})
+
+
+def test_differing_keys_names_nested_keys():
+    assert sweep.differing_keys({"a": 1, "b": {"c": 2, "d": 3}}, {"a": 1, "b": {"c": 5}, "e": 0}) == ["b.c", "b.d", "e"]
+    assert sweep.differing_keys({"a": [1, 2]}, {"a": [1, 2]}) == []
+    assert sweep.differing_keys(None, {"a": 1}) == ["(the whole entry)"]
 
 
 # ------------------------------------------------------------------------------------------------ report

@@ -50,6 +50,7 @@ __all__ = [
     "run_sweep",
     "write_record",
     "sweep_settings",
+    "check_same_config",
     "report",
     "export",
 ]
@@ -290,6 +291,8 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
             raise ValueError(f"the GAIL algorithms need --demonstrations FOLDER (got {demonstrations!r})")
         demonstrations = str(Path(demonstrations).resolve())
     todo = [sweep_settings(run, variants, eval_every, demonstrations) for run in runs]
+    for run, settings in todo:
+        check_same_config(run, settings["zoo_config"])
     pending = []
     for run, settings in todo:
         if run.is_complete(steps):
@@ -333,6 +336,39 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
     if failed:
         raise RuntimeError(f"training failed for {', '.join(failed)} (see <logs>/<run>/train.log)")
     return records
+
+
+def differing_keys(a: Any, b: Any, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ between two nested mappings (``prefix`` names the whole if they are
+    not mappings)."""
+    if not (isinstance(a, Mapping) and isinstance(b, Mapping)):
+        return [] if a == b else [prefix or "(the whole entry)"]
+    keys = sorted(set(a) | set(b), key=str)
+    return [k for key in keys for k in differing_keys(a.get(key), b.get(key), f"{prefix}{key}" if not prefix else f"{prefix}.{key}")]
+
+
+def check_same_config(run: SweepRun, zoo_config: Mapping[str, Any]) -> None:
+    """Refuse to go on with a run whose folder holds training under another zoo config.
+
+    A run's folder keeps the ``zoo_config.yml`` it was trained with. If its variant (or the packaged config
+    under it) has changed since, resuming would train the rest of the run with other settings and join both
+    parts into one record as if they were one configuration.
+
+    :raises ValueError: naming the run, the keys that differ and the ways out
+    """
+    if not run.config_path.is_file() or not run.run_folders():
+        return
+    try:
+        before = (yaml.safe_load(run.config_path.read_text()) or {}).get(run.env_id)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{run.config_path}: not valid YAML ({exc}); it is the config run {run.name} was "
+                         "trained with") from exc
+    keys = differing_keys(before, dict(zoo_config))
+    if keys:
+        raise ValueError(f"run {run.name} was trained with another config than its variant gives now (differs: "
+                         f"{', '.join(keys)}; was: {run.config_path}): resuming it would join two configurations "
+                         f"in one record. Give the changed variant a new name, or move {run.folder} away to "
+                         "start it again")
 
 
 def write_record(run: SweepRun, settings: dict[str, Any], steps: int, eval_every: int, results: Path,

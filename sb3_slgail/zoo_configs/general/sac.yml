@@ -7,9 +7,8 @@
 #
 #   python train.py --algo sac --env PhantomOmniTracking-v0 -conf sb3_slgail/zoo_configs/general/sac.yml
 #
-# Learning settings as ../sac.yml (the paper's Table A2, VecNormalize on observations, gamma 0.98);
-# the reward is the dense negative_distance because most episodes start far from the reference.
-# Not tuned yet: no measured result comes with this variant.
+# Learning settings as ../sac.yml (the paper's Table A2, VecNormalize on observations, gamma 0.98,
+# the reward exp). How the reward was chosen and what this config reaches: benchmarks/results/general/.
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -17,7 +16,7 @@ PhantomOmniTracking-v0: &phantom
     - sb3_slgail.callbacks.DivergenceCallback
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs:
-    reward: negative_distance
+    reward: exp
     max_episode_steps: 500
   env_wrapper:
     - phantom_omni.wrappers.RandomTasks:
