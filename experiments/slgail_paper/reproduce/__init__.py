@@ -1,7 +1,7 @@
 """Reproduce the SL-GAIL paper end to end: train, collect demonstrations, imitate, evaluate, report.
 
     python -m slgail_paper.reproduce                                   # evaluate the shipped trained-agents/
-    python -m slgail_paper.reproduce --train --budget default --jobs 2 # retrain everything (about an hour)
+    python -m slgail_paper.reproduce --train --budget default --jobs 2 # retrain everything (about 25 min a seed)
     python -m slgail_paper.reproduce --train --budget paper --seeds 3  # the paper's episode counts
 
 Stages (``--train``): SAC and SAC-LSTM through the zoo (``sb3_slgail/zoo_configs/``) → demonstrations from each

@@ -2,8 +2,8 @@
 
 * ``smoke`` — every stage for a few hundred steps on tiny nets and 100-step episodes; checks the
   pipeline end to end in a few minutes (the test suite runs it); its numbers mean nothing.
-* ``default`` — the recipe's settings (``sb3_slgail/zoo_configs/``) with step counts that fit about an hour on a
-  2-core machine with ``--jobs 2`` (one seed).
+* ``default`` — the recipe's settings (``sb3_slgail/zoo_configs/``) with step counts that fit about 25 min per
+  training seed on a 2-core machine with ``--jobs 2``.
 * ``paper`` — the paper's episode counts (Fig. 5: 100 episodes of 3000 steps for every algorithm).
 """
 
@@ -91,7 +91,7 @@ BUDGETS: dict[str, Budget] = {
         eval_episodes=2,
         demo_episodes=10,
         save_freq=10_000,
-        description="about an hour on 2 cores with --jobs 2, one seed",
+        description="about 25 min per training seed on 2 cores with --jobs 2",
     ),
     "paper": Budget(
         name="paper",
