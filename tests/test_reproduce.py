@@ -223,6 +223,20 @@ def test_curves_know_their_reward_and_different_rewards_are_not_compared(tmp_pat
     assert Image.open(two).size[0] > Image.open(one).size[0]  # one panel per reward
 
 
+def test_the_seeds_of_one_algorithm_share_its_colour_and_differ_in_marker() -> None:
+    """With several training seeds the report labels agents "SAC (seed 1)": each keeps its algorithm's colour
+    (not a colour hashed from the label, which gave two algorithms one colour) and gets its own marker."""
+    from slgail_paper import plots
+
+    labels = ["SAC (seed 0)", "SAC (seed 1)", "SAC (seed 2)", "SL-GAIL (seed 0)", "SL-GAIL (seed 1)", "computed torque"]
+    assert {plots.color(label) for label in labels[:3]} == {plots.COLORS["SAC"]}
+    assert {plots.color(label) for label in labels[3:5]} == {plots.COLORS["SL-GAIL"]}
+    assert [plots.seed_marker(label, labels) for label in labels[:3]] == list(plots.SEED_MARKERS[:3])
+    assert plots.seed_marker("SL-GAIL (seed 1)", labels) == plots.SEED_MARKERS[1]
+    assert plots.seed_marker("computed torque", labels) == plots.SEED_MARKERS[0]
+    assert plots.color("my agent (seed 3)") == plots.color("my agent")  # names outside COLORS too
+
+
 def test_an_interrupted_stage_resumes_from_its_checkpoint(tmp_path: Path) -> None:
     import dataclasses
     import signal

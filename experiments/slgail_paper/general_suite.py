@@ -45,7 +45,7 @@ from phantom_omni.tasks import HELD_OUT_REFERENCE_SEEDS, HELD_OUT_STARTS, task_r
 
 from slgail_paper.agents import LoadedAgent  # noqa: E402
 from slgail_paper.evaluation import ENVIRONMENTS, make_protocol_env, rollout_envs, tracking_metrics  # noqa: E402
-from slgail_paper.plots import color  # noqa: E402
+from slgail_paper.plots import color, seed_marker  # noqa: E402
 
 __all__ = [
     "FAMILIES",
@@ -271,7 +271,8 @@ def suite_table(result: Mapping[str, Any], command: str | None = None) -> str:
 
 
 def plot_suite(result: Mapping[str, Any], path: Path, title: str = "") -> Path:
-    """One panel per family: AAE (mean over the 3 axes, mm, log scale) per case, one marker series per agent."""
+    """One panel per family: AAE (mean over the 3 axes, mm, log scale) per case, one marker series per agent
+    (the seeds of one algorithm in its colour, one marker each)."""
     families = [f for f in FAMILIES if _family_cases(result, f)]
     widths = [max(len(_family_cases(result, f)), 2.0) for f in families]
     fig, axes = plt.subplots(1, len(families), figsize=(13.5, 3.9), sharey=True, squeeze=False,
@@ -284,7 +285,7 @@ def plot_suite(result: Mapping[str, Any], path: Path, title: str = "") -> Path:
         for off, label in zip(offsets, labels):
             aae = np.array([np.mean(result["agents"][label]["cases"][n]["aae"]["mean"]) for n in names]) * 1e3
             yard = label == result["yardstick"]
-            ax.plot(x + off, aae, "s" if yard else "o", ms=5, color=color(label), label=label,
+            ax.plot(x + off, aae, "s" if yard else seed_marker(label, labels), ms=5, color=color(label), label=label,
                     mfc="none" if yard else color(label), mew=1.4, ls="")
         ax.axhline(TARGET_FLOOR * 1e3, color="#999999", lw=0.8, ls=":")
         ax.set_xticks(x, [n.replace("reference ", "").replace("paper circle ", "").replace("protocol ", "")

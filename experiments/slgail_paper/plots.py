@@ -6,6 +6,7 @@ Every algorithm has one colour in every figure (:data:`COLORS`); axes carry unit
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -17,7 +18,7 @@ import numpy as np  # noqa: E402
 
 from slgail_paper.evaluation import Rollout  # noqa: E402
 
-__all__ = ["COLORS", "color", "plot_learning_curves", "plot_tracking", "plot_dfenv_vs_denv"]
+__all__ = ["COLORS", "color", "seed_marker", "plot_learning_curves", "plot_tracking", "plot_dfenv_vs_denv"]
 
 COLORS: dict[str, str] = {
     "SAC": "#1f77b4",
@@ -32,9 +33,31 @@ COLORS: dict[str, str] = {
 _EXTRA = ("#9467bd", "#8c564b", "#e377c2", "#17becf")
 
 
+_SEED_LABEL = re.compile(r"^(?P<algorithm>.*) \(seed (?P<seed>\d+)\)$")
+"""How the reports label one training seed of an algorithm: ``"SAC (seed 1)"``."""
+
+SEED_MARKERS = ("o", "^", "v", "D", "P", "X", "<", ">")
+"""The marker of each training seed of an algorithm, in the order of its seeds."""
+
+
+def _algorithm(label: str) -> str:
+    match = _SEED_LABEL.match(label)
+    return match["algorithm"] if match else label
+
+
 def color(label: str) -> str:
-    """The colour of ``label`` (a stable extra colour for names outside :data:`COLORS`)."""
-    return COLORS.get(label, _EXTRA[sum(map(ord, label)) % len(_EXTRA)])
+    """The colour of ``label``'s algorithm (``"SAC (seed 1)"`` is SAC's colour; a stable extra colour for names
+    outside :data:`COLORS`)."""
+    name = _algorithm(label)
+    return COLORS.get(name, _EXTRA[sum(map(ord, name)) % len(_EXTRA)])
+
+
+def seed_marker(label: str, labels: Sequence[str]) -> str:
+    """The marker of ``label`` among ``labels``: the k-th seed of an algorithm gets :data:`SEED_MARKERS` [k], so the
+    seeds of one algorithm share its colour and differ in marker."""
+    name = _algorithm(label)
+    k = [other for other in labels if _algorithm(other) == name].index(label)
+    return SEED_MARKERS[k % len(SEED_MARKERS)]
 
 
 def plot_learning_curves(curves: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]], path: Path,
