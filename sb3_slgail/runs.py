@@ -18,13 +18,13 @@ import ast
 import os
 import re
 from pathlib import Path
-from typing import Any, Dict, List, Union
+from typing import Any, Dict, List, Mapping, Union
 
 import yaml
 
 from sb3_slgail.files import temporary_owner
 
-__all__ = ["clean_leftovers", "final_files", "leftovers", "normalizes", "read_zoo_yaml", "run_complete"]
+__all__ = ["clean_leftovers", "differing_keys", "final_files", "leftovers", "normalizes", "read_zoo_yaml", "run_complete"]
 
 PathLike = Union[str, os.PathLike]
 
@@ -141,3 +141,11 @@ def clean_leftovers(folder: PathLike) -> List[Path]:
         path.unlink(missing_ok=True)
     return removed
 
+
+def differing_keys(a: Any, b: Any, prefix: str = "") -> List[str]:
+    """The dotted keys whose values differ between two nested mappings, e.g. two runs' zoo configs (``prefix``
+    names the whole if they are not mappings)."""
+    if not (isinstance(a, Mapping) and isinstance(b, Mapping)):
+        return [] if a == b else [prefix or "(the whole entry)"]
+    keys = sorted(set(a) | set(b), key=str)
+    return [k for key in keys for k in differing_keys(a.get(key), b.get(key), f"{prefix}.{key}" if prefix else str(key))]

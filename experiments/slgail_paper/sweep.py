@@ -36,6 +36,7 @@ import yaml
 from phantom_omni.registration import DFENV_ID
 from sb3_slgail.checkpoints import Checkpoint, latest_checkpoint
 from sb3_slgail.files import atomic_write
+from sb3_slgail.runs import differing_keys
 from sb3_slgail.zoo import ZOO_CONFIGS
 from slgail_paper.protocol_callback import CURVE_FILE, read_curve
 from slgail_paper.zoo import TRAIN_COMMAND
@@ -336,15 +337,6 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
     if failed:
         raise RuntimeError(f"training failed for {', '.join(failed)} (see <logs>/<run>/train.log)")
     return records
-
-
-def differing_keys(a: Any, b: Any, prefix: str = "") -> list[str]:
-    """The dotted keys whose values differ between two nested mappings (``prefix`` names the whole if they are
-    not mappings)."""
-    if not (isinstance(a, Mapping) and isinstance(b, Mapping)):
-        return [] if a == b else [prefix or "(the whole entry)"]
-    keys = sorted(set(a) | set(b), key=str)
-    return [k for key in keys for k in differing_keys(a.get(key), b.get(key), f"{prefix}{key}" if not prefix else f"{prefix}.{key}")]
 
 
 def check_same_config(run: SweepRun, zoo_config: Mapping[str, Any]) -> None:

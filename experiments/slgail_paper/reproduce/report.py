@@ -18,7 +18,7 @@ import numpy as np
 
 from sb3_slgail import rerun_logging
 from slgail_paper import general_suite, plots
-from sb3_slgail.runs import read_zoo_yaml
+from sb3_slgail.runs import differing_keys, read_zoo_yaml
 from slgail_paper.agents import load_agent
 from slgail_paper.evaluation import ENVIRONMENTS, geometric_floor, rollout, summarise_rollout
 from slgail_paper.paper import PAPER_RESULTS
@@ -110,7 +110,7 @@ def shipped_agents(folder: Path, algorithms: Sequence[str] = ALGORITHMS) -> list
         configs = {run: run_configuration(run) for run in runs}
         for run in runs[1:]:
             first, other = configs[runs[0]], configs[run]
-            differing = sorted(k for k in set(first) | set(other) if first.get(k) != other.get(k))
+            differing = differing_keys(first, other)
             if differing:
                 raise ValueError(f"{runs[0]} and {run} are two configurations of {algo}, not two training seeds "
                                  f"(they differ in {', '.join(differing)}); ship one agent per configuration")
