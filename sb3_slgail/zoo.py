@@ -12,10 +12,12 @@ with these extensions (rl_zoo3 2.2.1 lacks them):
   of ``qf_learning_rate`` / ``ent_coef_learning_rate`` into schedules and ``reward_net_class`` /
   ``reward_net_kwargs`` strings into objects (as the zoo does for ``policy_kwargs``), and rejects an
   unknown hyperparameter or a missing demonstration folder by name before any env or model is built;
-* ``--optimize --storage URL`` first creates the Optuna tables (:func:`prepare_storage`), so workers
-  started together on a fresh database do not race on its schema; on a database URL (not a ``.log``
-  journal) the study runs on :func:`sweep_storage`, with Optuna's heartbeat: the trial of a killed worker
-  is marked failed and retried by the others, and each trial records its ``worker`` (host:pid);
+* ``--optimize --storage URL`` first creates the Optuna tables (:func:`~sb3_slgail.sweeps.prepare_storage`),
+  so workers started together on a fresh database do not race on its schema; on a database URL (not a
+  ``.log`` journal) the study runs on :func:`~sb3_slgail.sweeps.sweep_storage`, with Optuna's heartbeat: the
+  trial of a killed worker is marked failed and retried by the others, even when the survivors have filled
+  ``--max-total-trials`` before its heartbeat went stale (:class:`~sb3_slgail.sweeps.SweepStudy`), and each
+  trial records its ``worker`` (host:pid);
 * ``enjoy`` loads every off-policy algorithm with a one-slot replay buffer (rl_zoo3 does so only for
   its own names), and checks the model and ``vecnormalize.pkl`` files;
 * ``--save-freq`` checkpoints are written by :class:`~sb3_slgail.callbacks.AtomicCheckpointCallback`:
@@ -53,7 +55,6 @@ import os
 import shutil
 import socket
 import sys
-import time
 import warnings
 from collections import OrderedDict
 from contextlib import contextmanager
@@ -62,7 +63,6 @@ from pathlib import Path
 from typing import Any, Callable, Dict, Iterator, Optional, Sequence, Set, Tuple, Type
 
 import optuna
-import sqlalchemy.exc
 import yaml
 import rl_zoo3.exp_manager
 from rl_zoo3.exp_manager import ExperimentManager
@@ -80,6 +80,7 @@ from sb3_slgail.demonstrations import DemonstrationError
 from sb3_slgail.files import BadFileError, atomic_write, load_model, load_replay_buffer, load_vecnormalize
 from sb3_slgail.runs import clean_leftovers
 from sb3_slgail.slgail.off_policy_gail import AdversarialImitationMixin
+from sb3_slgail.sweeps import SweepStudy, prepare_storage, sweep_storage
 from sb3_slgail.zoo_hyperparameters import ZooConfigError, check_values, constructor_parameters, literal_kwargs
 
 __all__ = [
@@ -113,13 +114,6 @@ ZOO_KEYS = frozenset(
 SCHEDULE_KEYS = ("qf_learning_rate", "ent_coef_learning_rate")
 """Our learning rates that take the zoo's schedule strings (``lin_3e-3``) besides numbers."""
 
-HEARTBEAT_SETTINGS = {
-    "SB3_SLGAIL_HEARTBEAT_INTERVAL": 60,
-    "SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD": 120,
-    "SB3_SLGAIL_TRIAL_RETRIES": 3,
-}
-"""Environment variables (and defaults) of :func:`sweep_storage`: seconds between a running trial's
-heartbeats, seconds without one after which the trial counts as dead, and how often a trial is retried."""
 
 
 # ------------------------------------------------------------------------------------------ samplers
@@ -458,7 +452,8 @@ class ZooExperimentManager(ExperimentManager):
         """rl_zoo3's, on :func:`sweep_storage` for a database URL (rl_zoo3 hands Optuna the bare URL)."""
         if self.storage is None or self.storage.endswith(".log"):
             return super().hyperparameters_optimization()
-        with _swapped(rl_zoo3.exp_manager, "optuna", _StudyOn(sweep_storage(self.storage))):
+        study_on = _StudyOn(sweep_storage(self.storage), self.max_total_trials, self.verbose > 0)
+        with _swapped(rl_zoo3.exp_manager, "optuna", study_on):
             super().hyperparameters_optimization()
 
     def objective(self, trial: optuna.Trial) -> float:
@@ -541,56 +536,17 @@ def _argv(prog: str, argv: Optional[Sequence[str]]) -> list:
     return sys.argv if argv is None else [prog, *argv]
 
 
-def prepare_storage(url: str, attempts: int = 5) -> None:
-    """Create the Optuna tables of the RDB ``url`` if needed, tolerating other workers doing it too.
-
-    Workers started together on a fresh database race on its schema (one fails with ``UNIQUE constraint
-    failed: alembic_version``); rl_zoo3 2.2.1 does not retry, so sweeps prepare the storage first.
-
-    :param url: Optuna RDB URL (``sqlite:///study.db``, ``postgresql://user:password@host/db``, ...)
-    :param attempts: tries before the database error is raised
-    """
-    for attempt in range(1, attempts + 1):
-        try:
-            optuna.storages.RDBStorage(url)
-            return
-        except sqlalchemy.exc.SQLAlchemyError:
-            if attempt == attempts:
-                raise
-            time.sleep(0.2 * attempt)
-
-
-def sweep_storage(url: str) -> optuna.storages.RDBStorage:
-    """The storage of a sweep on the database ``url``: Optuna's ``RDBStorage`` with its heartbeat.
-
-    Each running trial writes a heartbeat every ``SB3_SLGAIL_HEARTBEAT_INTERVAL`` seconds (default 60); a
-    trial without one for ``SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD`` seconds (default 120; its worker was killed)
-    is marked ``FAIL`` when a worker starts its next trial, and re-enqueued with the same parameters, up to
-    ``SB3_SLGAIL_TRIAL_RETRIES`` times (default 3; the retry's ``failed_trial`` system attribute names it).
-
-    :param url: Optuna RDB URL (``postgresql://user:password@host/db``, ``sqlite:///study.db``, ...)
-    """
-    settings = {name: int(os.environ.get(name, default)) for name, default in HEARTBEAT_SETTINGS.items()}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)  # heartbeat_interval is "experimental"
-        return optuna.storages.RDBStorage(
-            url,
-            heartbeat_interval=settings["SB3_SLGAIL_HEARTBEAT_INTERVAL"],
-            grace_period=settings["SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD"],
-            heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(
-                max_retry=settings["SB3_SLGAIL_TRIAL_RETRIES"]
-            ),
-        )
-
-
 class _StudyOn:
-    """Stands in for the ``optuna`` module in ``rl_zoo3.exp_manager``: its ``create_study`` uses ``storage``."""
+    """Stands in for the ``optuna`` module in ``rl_zoo3.exp_manager``: its ``create_study`` makes a
+    :class:`~sb3_slgail.sweeps.SweepStudy` on ``storage`` with the sweep's trial ``budget``."""
 
-    def __init__(self, storage: optuna.storages.BaseStorage):
-        self._storage = storage
+    def __init__(self, storage: optuna.storages.BaseStorage, budget: Optional[int], verbose: bool):
+        self._storage, self._budget, self._verbose = storage, budget, verbose
 
-    def create_study(self, *, storage: Any = None, **kwargs: Any) -> optuna.Study:
-        return optuna.create_study(storage=self._storage, **kwargs)
+    def create_study(self, *, storage: Any = None, sampler: Any = None, pruner: Any = None, **kwargs: Any) -> optuna.Study:
+        study = optuna.create_study(storage=self._storage, sampler=sampler, pruner=pruner, **kwargs)
+        return SweepStudy(study.study_name, self._storage, sampler=sampler, pruner=pruner, budget=self._budget,
+                          verbose=self._verbose)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(optuna, name)

@@ -27,8 +27,9 @@ import yaml
 ROOT = Path(__file__).resolve().parent.parent
 WORKERS = 3
 BUDGET = 10
-"""Trials the study runs in all (``--max-total-trials``), the killed one's retry included. The survivors must
-still be starting trials a grace period after the kill (the killed trial counts as running until then)."""
+"""Trials the study runs in all (``--max-total-trials``), the killed one's retry included. The killed trial counts
+as running until its heartbeat is stale: survivors that fill the budget before then wait for it and run its retry
+(sb3_slgail.sweeps.SweepStudy), so the outcome does not depend on how fast the trials are."""
 SAMPLED = {"one_minus_gamma", "batch_size_pow", "learning_rate", "train_freq", "tau", "net_arch"}
 """What rl_zoo3's SAC sampler suggests: a trial that has all of them is building or training its model."""
 HEARTBEAT = {"SB3_SLGAIL_HEARTBEAT_INTERVAL": "1", "SB3_SLGAIL_HEARTBEAT_GRACE_PERIOD": "5", "SB3_SLGAIL_TRIAL_RETRIES": "1"}
