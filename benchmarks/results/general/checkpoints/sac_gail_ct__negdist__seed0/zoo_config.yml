@@ -1,0 +1,32 @@
+PhantomOmniTracking-v0:
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  demonstrations: demos/general
+  normalize: '{''norm_obs'': True, ''norm_reward'': False}'
+  env_kwargs:
+    reward: negative_distance
+    max_episode_steps: 500
+  env_wrapper:
+  - phantom_omni.wrappers.RandomTasks:
+      protocol_share: 0.1
+      near_start_share: 0.3
+      disturbance_share: 0.3
+      disturbance_probability: 0.2
+  gamma: 0.98
+  learning_rate: 0.0003
+  tau: 0.005
+  buffer_size: 1000000
+  learning_starts: 5000
+  batch_size: 256
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  disc_learning_rate: 0.001
+  disc_batch_size: 256
+  n_disc_updates: 1
+  disc_train_freq: 1
+  gradient_penalty: 10.0
+  reward_form: logit
+  callback:
+  - slgail_paper.protocol_callback.ProtocolEvalCallback:
+      eval_freq: 10000
