@@ -115,7 +115,6 @@ SCHEDULE_KEYS = ("qf_learning_rate", "ent_coef_learning_rate")
 """Our learning rates that take the zoo's schedule strings (``lin_3e-3``) besides numbers."""
 
 
-
 # ------------------------------------------------------------------------------------------ samplers
 
 
