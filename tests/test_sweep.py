@@ -85,6 +85,12 @@ def test_a_variant_can_start_from_another_packaged_config_folder():
         sweep.zoo_entry("sac", base="no_such_folder")
 
 
+@pytest.mark.parametrize("algo", ["sac", "recurrent_sac"])
+def test_the_general_variants_train_with_the_reward_they_are_named_after(algo):
+    assert sweep.variant_config(algo, "exp", GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == "exp"
+    assert sweep.variant_config(algo, "negdist", GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == "negative_distance"
+
+
 def test_bad_variants_are_named(tmp_path, recipe, capsys):
     with pytest.raises(ValueError, match="'nope'.*known"):
         sweep.variant_config("sac", "nope", VARIANTS, 1000)
