@@ -1,7 +1,8 @@
-"""The committed shipped report is what the shipped zips score now.
+"""The committed shipped reports are what the shipped zips score now.
 
 ``benchmarks/results/shipped/results.json`` (written with ``report.md`` by ``python -m slgail_paper.reproduce``)
-records every agent's DFENV metrics per evaluation seed. DFENV is deterministic (deterministic policy,
+records every agent's DFENV metrics per evaluation seed; ``benchmarks/results/shipped-general/results.json``
+the same for the general agents of ``trained-agents/general/`` (``--agents trained-agents/general``). DFENV is deterministic (deterministic policy,
 no disturbance, fixed start), so a fresh DFENV evaluation of each shipped zip on the report's seeds must
 give the same numbers: these tests fail when a shipped zip, its ``vecnormalize.pkl`` or
 ``config.yml``, the env or the evaluation changes without the report being regenerated. The seeds are
@@ -28,27 +29,35 @@ from slgail_paper.reproduce.report import shipped_agents, shown_path
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "benchmarks" / "results" / "shipped" / "results.json"
 AGENTS = REPO / "trained-agents"
+# report -> the agents folder it was made from
+REPORTS = {RESULTS: AGENTS,
+           REPO / "benchmarks" / "results" / "shipped-general" / "results.json": AGENTS / "general"}
 ENV_ID = "PhantomOmniTracking-v0"
 ALGO_OF = {label: algo for algo, label in LABELS.items()}
 RELATIVE_TOLERANCE = 1e-3  # of the recorded value: float32 kernels differ between CPUs
 ABSOLUTE_TOLERANCE = 1e-6  # m (errors) and N·m (torques), for values near zero
 
-pytestmark = pytest.mark.skipif(not RESULTS.exists() or not AGENTS.is_dir(),
-                                reason="needs the source checkout (benchmarks/results/shipped, trained-agents/)")
+pytestmark = pytest.mark.skipif(not all(path.exists() and agents.is_dir() for path, agents in REPORTS.items()),
+                                reason="needs the source checkout (benchmarks/results/shipped*, trained-agents/)")
 
 
-@pytest.fixture(scope="module")
-def report() -> dict:
-    return json.loads(RESULTS.read_text())
+@pytest.fixture(scope="module", params=list(REPORTS), ids=lambda path: path.parent.name)
+def report(request) -> tuple[dict, Path]:
+    """A committed report and the agents folder it was made from."""
+    return json.loads(request.param.read_text()), REPORTS[request.param]
 
 
 def test_the_report_was_made_from_a_clean_tree_from_the_shipped_agents(report) -> None:
+    report, agents = report
     assert report["mode"] == "shipped agents"
     assert report["git"]["commit"] and report["git"]["dirty"] is False, "regenerate the report from a committed tree"
-    shipped = {a.label: [shown_path(a.folder)] for a in shipped_agents(AGENTS)}
+    shipped: dict[str, list[str]] = {}
+    for agent in shipped_agents(agents):
+        shipped.setdefault(agent.label, []).append(shown_path(agent.folder))
     reported = {label: sources for label, sources in report["agents"].items() if label != LABELS["computed_torque"]}
-    assert reported == shipped, "trained-agents/ changed since the report was made: regenerate it"
-    assert all(len(sources) == 1 for sources in reported.values()), "one shipped agent per algorithm"
+    assert reported == shipped, f"{shown_path(agents)} changed since the report was made: regenerate it"
+    if agents == AGENTS:
+        assert all(len(sources) == 1 for sources in reported.values()), "one shipped agent per algorithm"
 
 
 @pytest.mark.parametrize("label", [LABELS[a] for a in ("sac", "recurrent_sac", "sac_gail", "slgail", "computed_torque")])
@@ -56,31 +65,31 @@ def test_dfenv_numbers_equal_a_fresh_evaluation_of_the_shipped_zip(report, label
     from slgail_paper.agents import load_agent
     from slgail_paper.evaluation import evaluate_tracking
 
+    report, _ = report
     if label not in report["per_agent"]:
         pytest.skip(f"no shipped {label}")
-    (source,) = report["agents"][label]
-    (entry,) = report["per_agent"][label]
-    recorded = entry["DFENV"]
     seeds = report["evaluation_seeds"]
-    assert recorded["seeds"] == seeds
-    spec = "computed_torque" if source == "computed_torque" else f"{ALGO_OF[label]}:{REPO / source}"
-    agent = load_agent(spec, label=label, env_id=ENV_ID)
-    fresh = evaluate_tracking(agent.policy, seeds, ["DFENV"], agent.env_kwargs, agent.vec_normalize_path)["DFENV"]
-    for metric in ("aae", "rmse", "aat"):
-        per_seed = np.array(recorded[metric]["per_seed"])
-        np.testing.assert_allclose(per_seed, per_seed[:1].repeat(len(per_seed), 0), rtol=0, atol=1e-12,
-                                   err_msg=f"{label} {metric}: DFENV differs between evaluation seeds")
-        np.testing.assert_allclose(fresh[metric]["per_seed"], per_seed, rtol=RELATIVE_TOLERANCE,
-                                   atol=ABSOLUTE_TOLERANCE,
-                                   err_msg=f"{label} DFENV {metric}: the shipped zip no longer scores what "
-                                           "benchmarks/results/shipped/results.json says; regenerate the report")
+    for source, entry in zip(report["agents"][label], report["per_agent"][label], strict=True):
+        recorded = entry["DFENV"]
+        assert recorded["seeds"] == seeds
+        spec = "computed_torque" if source == "computed_torque" else f"{ALGO_OF[label]}:{REPO / source}"
+        agent = load_agent(spec, label=label, env_id=ENV_ID)
+        fresh = evaluate_tracking(agent.policy, seeds, ["DFENV"], agent.env_kwargs, agent.vec_normalize_path)["DFENV"]
+        for metric in ("aae", "rmse", "aat"):
+            per_seed = np.array(recorded[metric]["per_seed"])
+            np.testing.assert_allclose(per_seed, per_seed[:1].repeat(len(per_seed), 0), rtol=0, atol=1e-12,
+                                       err_msg=f"{source} {metric}: DFENV differs between evaluation seeds")
+            np.testing.assert_allclose(fresh[metric]["per_seed"], per_seed, rtol=RELATIVE_TOLERANCE,
+                                       atol=ABSOLUTE_TOLERANCE,
+                                       err_msg=f"{source} DFENV {metric}: the shipped zip no longer scores what "
+                                               "its committed report says; regenerate the report")
 
 
 def test_every_shipped_zip_loads_without_a_deserialization_warning() -> None:
     from sb3_slgail.files import load_model
     from sb3_slgail.registry import algorithm_class
 
-    for agent in shipped_agents(AGENTS):
+    for agent in [*shipped_agents(AGENTS), *shipped_agents(AGENTS / "general")]:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             load_model(algorithm_class(agent.algo), agent.folder / f"{ENV_ID}.zip", device="cpu",
