@@ -177,6 +177,23 @@ def test_verdicts_follow_the_numbers() -> None:
     assert "not measurable" in verdicts({}, {})["a"]
 
 
+def test_an_agent_without_evaluations_npz_has_its_protocol_curve(tmp_path: Path) -> None:
+    import json
+
+    folder = _zoo_run(tmp_path / "exported", "exp", [0.5])
+    (folder / "evaluations.npz").unlink()
+    assert read_curve(folder) is None  # neither file
+    points = [{"step": 10_000, "wall_time": 1.0, "return": 300.0}, {"step": 20_000, "wall_time": 2.0, "return": 1500.0}]
+    (folder / "protocol_curve.json").write_text(json.dumps({"start_step": 0, "curve": points, "complete": True}))
+    curve = read_curve(folder)
+    np.testing.assert_allclose(curve.timesteps, [10_000, 20_000])
+    np.testing.assert_allclose(curve.returns, [0.1, 0.5])  # per step of the 3000-step protocol
+    assert curve.reward == "exp"
+    (folder / "protocol_curve.json").write_text(json.dumps({"curve": [{"step": 1}]}))
+    with pytest.raises(ValueError, match="protocol_curve.json.*KeyError"):
+        read_curve(folder)
+
+
 def _zoo_run(folder: Path, reward: str | None, returns: list[float]) -> Path:
     from collections import OrderedDict
 

@@ -17,7 +17,7 @@ from sb3_slgail.registry import algorithm_class
 from sb3_slgail.zoo import ZOO_KEYS, constructor_arguments
 from slgail_paper import sweep
 from slgail_paper.agents import load_agent
-from slgail_paper.protocol_callback import CURVE_FILE, ProtocolEvalCallback, read_curve
+from slgail_paper.protocol_callback import CURVE_FILE, ProtocolEvalCallback, join_curves, read_curve
 
 from benchmark_scripts import load_benchmark
 
@@ -144,6 +144,25 @@ def test_the_callback_refuses_bad_arguments(kwargs, match):
         ProtocolEvalCallback(**kwargs)
 
 
+def test_curves_of_a_resumed_run_join_at_the_resume_step():
+    def point(step, wall):
+        return {"step": step, "wall_time": wall, "aae": [step, 0, 0], "return": -step}
+
+    first = {"start_step": 0, "curve": [point(100, 10.0), point(200, 20.0), point(300, 30.0)], "final": None,
+             "complete": False, "eval_freq": 100}
+    # resumed from the 200 checkpoint: the first folder's 300 is replaced, wall time continues from 20 s
+    second = {"start_step": 200, "curve": [point(300, 5.0), point(400, 9.0)], "final": {"DFENV": {}},
+              "complete": True, "eval_freq": 100}
+    joined = join_curves([first, second])
+    assert [p["step"] for p in joined["curve"]] == [100, 200, 300, 400]
+    assert [p["wall_time"] for p in joined["curve"]] == [10.0, 20.0, 25.0, 29.0]
+    assert joined["start_step"] == 0 and joined["resumed_at"] == [200] and joined["complete"]
+    assert joined["final"] == {"DFENV": {}} and joined["eval_freq"] == 100
+    assert join_curves([first])["curve"] == first["curve"] and not join_curves([first])["complete"]
+    with pytest.raises(ValueError, match="no protocol curves"):
+        join_curves([])
+
+
 def test_a_corrupt_or_missing_curve_is_named(tmp_path):
     with pytest.raises(FileNotFoundError, match=CURVE_FILE):
         read_curve(tmp_path)
@@ -185,6 +204,10 @@ def test_a_sweep_trains_through_the_zoo_resumes_and_exports(recipe, tmp_path):
     assert (exported / "PhantomOmniTracking-v0" / "vecnormalize.pkl").is_file() and (exported / CURVE_FILE).is_file()
     assert not list(exported.glob("rl_model_*"))
     assert "python train.py --algo sac" in (exported / "command.txt").read_text()
+    exported_curve = read_curve(exported)  # the whole run's, not only its last folder's
+    assert [p["step"] for p in exported_curve["curve"]] == [300, 600, 900]
+    assert exported_curve["start_step"] == 0 and exported_curve["resumed_at"] == [600] and exported_curve["complete"]
+    assert exported_curve["curve"] == record["curve"]
     agent = load_agent(f"sac:{exported}")
     assert agent.vec_normalize_path == exported / "PhantomOmniTracking-v0" / "vecnormalize.pkl"
     with pytest.raises(SystemExit, match="exists"):

@@ -28,7 +28,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from sb3_slgail.files import atomic_write
 from slgail_paper.evaluation import ENVIRONMENTS, evaluate_tracking
 
-__all__ = ["ProtocolEvalCallback", "CURVE_FILE", "read_curve"]
+__all__ = ["ProtocolEvalCallback", "CURVE_FILE", "read_curve", "join_curves"]
 
 CURVE_FILE = "protocol_curve.json"
 """The file name of the learning curve in ``log_path``."""
@@ -164,3 +164,26 @@ def read_curve(run_folder: str | Path) -> dict[str, Any]:
     if not isinstance(record, dict) or not isinstance(record.get("curve"), list):
         raise ValueError(f"{path} is not a protocol curve (no 'curve' list)")
     return record
+
+
+def join_curves(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """One protocol curve of a run trained in several run folders (resumed with ``train.py -i``), oldest first.
+
+    A resumed folder's points replace the older folder's from its ``start_step`` on, and its wall time runs
+    on from the older folder's at that step. The result has the format of ``protocol_curve.json`` with
+    ``start_step`` 0, the newest folder's settings, ``final`` and ``complete``, and ``resumed_at`` (the
+    resumed folders' start steps).
+    """
+    if not records:
+        raise ValueError("no protocol curves to join")
+    curve: list[dict[str, Any]] = []
+    resumed_at: list[int] = []
+    for record in records:
+        start = int(record.get("start_step", 0))
+        if start > 0:
+            resumed_at.append(start)
+        curve = [p for p in curve if p["step"] <= start]
+        offset = curve[-1]["wall_time"] if curve else 0.0
+        curve += [{**p, "wall_time": p["wall_time"] + offset} for p in record["curve"] if p["step"] > start]
+    newest = records[-1]
+    return {**newest, "start_step": 0, "curve": curve, "complete": bool(newest.get("complete")), "resumed_at": resumed_at}

@@ -38,7 +38,7 @@ from sb3_slgail.checkpoints import Checkpoint, latest_checkpoint
 from sb3_slgail.files import atomic_write
 from sb3_slgail.runs import differing_keys
 from sb3_slgail.zoo import ZOO_CONFIGS
-from slgail_paper.protocol_callback import CURVE_FILE, read_curve
+from slgail_paper.protocol_callback import CURVE_FILE, join_curves, read_curve
 from slgail_paper.zoo import TRAIN_COMMAND
 
 __all__ = [
@@ -248,17 +248,9 @@ class SweepRun:
     def record(self, steps: int, settings: dict[str, Any], demonstrations: Optional[str], command: str) -> dict[str, Any]:
         """The run's result: the curves of its run folders joined (a resumed folder's points replace
         the older folder's from its start step on; wall time runs on across them)."""
-        curve: list[dict[str, Any]] = []
-        resumed_at: list[int] = []
-        final, complete = None, False
-        for _, rec in self.curves():
-            start = int(rec.get("start_step", 0))
-            if start > 0:
-                resumed_at.append(start)
-            curve = [p for p in curve if p["step"] <= start]
-            offset = curve[-1]["wall_time"] if curve else 0.0
-            curve += [{**p, "wall_time": p["wall_time"] + offset} for p in rec["curve"] if p["step"] > start]
-            final, complete = rec.get("final"), bool(rec.get("complete"))
+        records = [rec for _, rec in self.curves()]
+        joined = join_curves(records) if records else {"curve": [], "final": None, "complete": False, "resumed_at": []}
+        curve, final, complete, resumed_at = joined["curve"], joined["final"], joined["complete"], joined["resumed_at"]
         return {
             "algo": self.algo + self.tag, "config": self.variant, "seed": self.seed, "budget": steps,
             "settings": settings, "demonstrations": demonstrations, "curve": curve, "final": final,
@@ -484,19 +476,21 @@ def report(results: Path, title: str = "Training-recipe ablation", command: str 
 
 # ----------------------------------------------------------------------------------------------- export
 
-_AGENT_FILES = ("{env}.zip", "{env}/config.yml", "{env}/args.yml", "{env}/vecnormalize.pkl", "0.monitor.csv", CURVE_FILE)
+_AGENT_FILES = ("{env}.zip", "{env}/config.yml", "{env}/args.yml", "{env}/vecnormalize.pkl", "0.monitor.csv")
 
 
 def export(run: SweepRun, to: Path, steps: int, results: Path) -> Path:
     """Copy a finished run's agent into the zoo layout under ``to``: ``<algo>/<env>_<seed + 1>/``.
 
-    The run folder's model, ``config.yml`` / ``args.yml`` / ``vecnormalize.pkl``, monitor file and protocol
-    curve, and ``command.txt``: the training command and the final DFENV AAE. Checkpoints and replay
-    buffers stay behind.
+    The run folder's model, ``config.yml`` / ``args.yml`` / ``vecnormalize.pkl`` and monitor file, the
+    protocol curve of the whole run (its run folders' joined, :func:`join_curves`) and ``command.txt``: the
+    training command and the final DFENV AAE. Checkpoints and replay buffers stay behind.
     """
     if not run.is_complete(steps):
         raise ValueError(f"{run.name} has no run completed at {steps} steps under {run.folder}")
-    source = next(folder for folder, rec in reversed(run.curves()) if rec.get("complete"))
+    curves = run.curves()
+    upto = max(i for i, (_, rec) in enumerate(curves) if rec.get("complete")) + 1  # later, unfinished folders are not this agent's
+    source = curves[upto - 1][0]
     target = Path(to) / run.algo / f"{run.env_id}_{run.seed + 1}"
     if target.exists():
         raise ValueError(f"{target} exists: remove it first (nothing was copied)")
@@ -505,6 +499,7 @@ def export(run: SweepRun, to: Path, steps: int, results: Path) -> Path:
         name = pattern.format(env=run.env_id)
         if (source / name).exists():
             shutil.copy2(source / name, target / name)
+    _write_json(target / CURVE_FILE, join_curves([rec for _, rec in curves[:upto]]))
     record_path = Path(results) / f"{run.name}.json"
     record = json.loads(record_path.read_text()) if record_path.is_file() else {}
     aae = np.round(np.asarray(((record.get("final") or {}).get("DFENV") or {}).get("aae", {}).get("mean", [np.nan] * 3)) * 1e3, 1)

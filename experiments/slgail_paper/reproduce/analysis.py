@@ -28,6 +28,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from slgail_paper.agents import zoo_env_kwargs
+from slgail_paper.evaluation import PROTOCOL
+from slgail_paper.protocol_callback import CURVE_FILE
+from slgail_paper.protocol_callback import read_curve as read_protocol_curve
 from slgail_paper.reproduce.budgets import PAPER_EPISODE_STEPS
 
 __all__ = ["Curve", "read_curve", "run_reward", "aggregate_seeds", "convergence_step", "post_convergence_std",
@@ -102,7 +105,9 @@ def read_curve(run_folder: Path) -> Curve | None:
     """The learning curve of a zoo run folder (``evaluations.npz``, read without pickle), or ``None``.
 
     A run resumed by the reproduce pipeline left its earlier part in ``<folder>.interrupted<k>``; those
-    evaluations come first (the resumed run's step counter continues theirs).
+    evaluations come first (the resumed run's step counter continues theirs). A folder without
+    ``evaluations.npz`` but with the protocol curve of :class:`~slgail_paper.protocol_callback.ProtocolEvalCallback`
+    (``protocol_curve.json``, e.g. an agent exported by a sweep) gives that curve: the protocol return per step.
     """
     run_folder = Path(run_folder)
     parts = sorted(run_folder.parent.glob(f"{run_folder.name}.interrupted*")) + [run_folder]
@@ -123,8 +128,22 @@ def read_curve(run_folder: Path) -> Curve | None:
             steps.append(timesteps[keep])
             returns.append(per_step[keep])
     if not steps:
-        return None
+        return _protocol_curve(run_folder)
     return Curve(np.concatenate(steps), np.concatenate(returns), run_reward(run_folder))
+
+
+def _protocol_curve(run_folder: Path) -> Curve | None:
+    if not (run_folder / CURVE_FILE).is_file():
+        return None
+    try:
+        points = read_protocol_curve(run_folder)["curve"]
+        timesteps = np.array([float(p["step"]) for p in points])
+        returns = np.array([float(p["return"]) for p in points]) / PROTOCOL["max_episode_steps"]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"cannot read the learning curve {run_folder / CURVE_FILE}: {type(exc).__name__}: {exc}") from exc
+    if not len(timesteps):
+        return None
+    return Curve(timesteps, returns, run_reward(run_folder))
 
 
 def convergence_step(curve: Curve, fraction: float = 0.9, final_window: int = 3) -> float | None:

@@ -342,7 +342,7 @@ def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], 
                      f"{'n/a' if row['relative_spread'] is None else format(row['relative_spread'], '.3f')} | "
                      f"{'n/a' if row['final_return'] is None else format(row['final_return'], '.3f')} |")
     if not training:
-        lines.append("| (no learning curves: the agents carry no evaluations.npz) | | | | | | | | |")
+        lines.append("| (no learning curves: the agents carry neither evaluations.npz nor protocol_curve.json) | | | | | | | | |")
     caution = []
     if len({row["reward"] for row in training.values()}) > 1:
         caution += ["", "Caution: the algorithms' curves are scored with different env rewards (column *env reward*), "
