@@ -10,15 +10,15 @@
 #       --seed 0 --num-threads 1 --save-freq 10000 -f logs/general
 #
 # Learning settings as zoo_configs/recurrent_sac.yml (the paper's Table A2, LSTM hidden 128, VecNormalize on
-# observations, gamma 0.98, 16-step training windows) with general/sac.yml's reward, exp. RecurrentSAC's learn
-# adds the divergence check itself (no DivergenceCallback entry). What it reaches: benchmarks/results/general/.
+# observations, gamma 0.98, reward negative_distance, 16-step training windows). RecurrentSAC's learn adds the
+# divergence check itself (no DivergenceCallback entry). What it reaches: benchmarks/results/general/.
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 1e6
   policy: 'MlpLstmPolicy'
   policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1)"
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs:
-    reward: exp
+    reward: negative_distance
     max_episode_steps: 500
   env_wrapper:
     - phantom_omni.wrappers.RandomTasks:
