@@ -56,15 +56,25 @@ def family_means(result: dict, label: str) -> dict[str, list[float]]:
     return out
 
 
+def learned_agent(result: dict, path: Path) -> str:
+    """The label of the one learned agent (not computed torque) of a checkpoint's suite result."""
+    labels = [name for name in result["agents"] if name != result["yardstick"]]
+    if len(labels) != 1:
+        raise ValueError(f"{path}: expected one learned agent beside {result['yardstick']!r}, found {labels}")
+    return labels[0]
+
+
 def curve(output: Path, label: str) -> dict:
-    """``curve.{json,md,png}`` from every ``checkpoint_<N>.json`` in ``output``."""
+    """``curve.{json,md,png}`` from every ``checkpoint_<N>.json`` in ``output`` (named ``label``, whatever
+    label each checkpoint was evaluated under)."""
     points = []
     for path in output.glob("checkpoint_*.json"):
         result = json.loads(path.read_text())
-        agent = result["agents"][label]
+        evaluated = learned_agent(result, path)
+        agent = result["agents"][evaluated]
         cells = [ok for entry in agent["within_target"].values() for ok in entry]
         points.append({"steps": result["checkpoint"]["steps"], "wall_time_s": result["checkpoint"]["wall_time_s"],
-                       "aae": family_means(result, label), "within_target": [int(sum(cells)), len(cells)],
+                       "aae": family_means(result, evaluated), "within_target": [int(sum(cells)), len(cells)],
                        "protocol_dfenv_aae": agent["cases"]["protocol DFENV"]["aae"]["mean"],
                        "protocol_denv_aae": agent["cases"]["protocol DENV"]["aae"]["mean"]})
         yard = family_means(result, result["yardstick"])
