@@ -3,7 +3,11 @@
 # (mostly far from the curve), the paper's protocol in 10 % of the episodes and the Eq. 26 disturbance in
 # 30 % of them; the held-out reference seeds and starts are never drawn.
 #
-# demonstrations: a general expert's episodes over the same distribution, e.g. computed torque's:
+# demonstrations: a general expert's episodes over the same distribution, e.g. the shipped general SAC's
+# (the episodes it trained on; its config.yml names the task distribution):
+#   python -m slgail_paper.demonstrations --agent sac:trained-agents/general/sac/PhantomOmniTracking-v0_1 \
+#       --episodes 100 --seed 500 --output demos/general
+# or computed torque's (which acts on the model, not on the observation a policy sees):
 #   python -m slgail_paper.demonstrations --agent computed_torque --env-wrapper '"phantom_omni.wrappers.RandomTasks"' \
 #       --env-kwargs '{"max_episode_steps": 500}' --episodes 40 --output demos/general
 #   python train.py --algo sac_gail --env PhantomOmniTracking-v0 -conf sb3_slgail/zoo_configs/general/sac_gail.yml \
