@@ -18,10 +18,6 @@ recurrent_sac:
   exp: {base: general, env_kwargs: {reward: exp}}
   # the recurrent critic Q(h_t, a_t) (its own LSTM) instead of the paper's MLP critic
   negdist_critic_lstm: {base: general, policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1, enable_critic_lstm=True)"}
-  # 250-step episodes: twice the start transients per training step (the far-start transient was learnt last)
-  exp_ep250: {base: general, env_kwargs: {max_episode_steps: 250}}
-  # the learning rate decays linearly to 0 over the budget (rl-zoo's lin_ schedule)
-  exp_lrlin: {base: general, learning_rate: lin_3e-4}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
