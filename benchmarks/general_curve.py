@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from slgail_paper.agents import load_agent  # noqa: E402
-from slgail_paper.general_suite import FAMILIES, TARGET_FLOOR, run_suite, write_suite  # noqa: E402
+from slgail_paper.general_suite import FAMILIES, TARGET_FLOOR, evaluate_yardstick, run_suite, write_suite  # noqa: E402
 
 ENV = "PhantomOmniTracking-v0"
 _CHECKPOINT = re.compile(r"^rl_model_(\d+)_steps\.zip$")
@@ -107,7 +107,7 @@ def curve(output: Path, label: str) -> dict:
         ax.set_yscale("log")
         ax.set_xlabel("training steps (thousands)")
         ax.set_ylabel("AAE, mean of X/Y/Z (mm)")
-        ax.set_title(f"{label} on the generalisation suite (dashed: computed torque, dotted: 3 mm)", fontsize=9)
+        ax.set_title(f"{label} on the generalisation suite\n(dashed: computed torque, dotted: 3 mm)", fontsize=9)
         ax.grid(True, which="both", alpha=0.25)
         ax.legend(fontsize=7)
         fig.savefig(output / "curve.png", dpi=90)
@@ -131,6 +131,9 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)
     args.output.mkdir(parents=True, exist_ok=True)
     offsets = args.wall_offset or [0.0] * len(args.run)
+    if len(offsets) != len(args.run):
+        parser.error(f"--wall-offset needs one value per run folder ({len(args.run)}), got {len(offsets)}")
+    yardstick = None  # computed torque's suite result: the same at every checkpoint, so evaluated once
     for run, offset in zip(args.run, offsets):
         start = run_start(run)
         found = []
@@ -141,6 +144,8 @@ def main(argv: list[str] | None = None) -> None:
         if args.final and (run / f"{ENV}.zip").exists():
             found.append((None, run / f"{ENV}.zip"))
         for steps, path in sorted(found, key=lambda f: (f[0] is None, f[0] or 0)):
+            if steps is not None and (args.output / f"checkpoint_{steps}.json").exists():
+                continue
             agent = load_agent(f"{args.algo}:{path}", args.label)
             if steps is None:
                 steps = int(agent.policy.num_timesteps)
@@ -148,7 +153,9 @@ def main(argv: list[str] | None = None) -> None:
             if (args.output / f"{out_name}.json").exists():
                 continue
             tick = time.time()
-            result = run_suite([agent])
+            if yardstick is None:
+                yardstick = evaluate_yardstick()
+            result = run_suite([agent], yardstick_cases=yardstick)
             wall = None if start is None else path.stat().st_mtime - start + offset
             result["checkpoint"] = {"steps": steps, "path": str(path), "wall_time_s": wall,
                                     "vecnormalize": str(agent.vec_normalize_path)}

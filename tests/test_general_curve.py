@@ -51,3 +51,48 @@ def test_a_checkpoint_result_with_several_learned_agents_is_named(general_curve,
     path.write_text(json.dumps(result))
     with pytest.raises(ValueError, match=r"checkpoint_10000.json: expected one learned agent.*\['a', 'other'\]"):
         general_curve.curve(output, "a")
+
+
+def test_main_evaluates_computed_torque_once_and_skips_done_checkpoints(general_curve, tmp_path, monkeypatch):
+    """Computed torque is the same at every checkpoint: one evaluation per invocation, and none (nor any model
+    load) when every checkpoint already has its result."""
+    from stable_baselines3 import SAC
+
+    from slgail_paper import general_suite
+
+    import phantom_omni  # noqa: F401
+
+    run = tmp_path / "PhantomOmniTracking-v0_1"
+    run.mkdir()
+    model = SAC("MlpPolicy", gym.make("PhantomOmniTracking-v0"), buffer_size=10, seed=0)
+    for steps in (10_000, 20_000, 25_000):
+        model.save(run / f"rl_model_{steps}_steps.zip")
+    calls = {"yardstick": 0, "load": 0}
+
+    def yardstick():
+        calls["yardstick"] += 1
+        return general_suite.evaluate_yardstick(n_steps=5)
+
+    def load(spec, label):
+        calls["load"] += 1
+        return real_load(spec, label)
+
+    real_load = general_curve.load_agent
+    monkeypatch.setattr(general_curve, "evaluate_yardstick", yardstick)
+    monkeypatch.setattr(general_curve, "load_agent", load)
+    monkeypatch.setattr(general_curve, "run_suite", lambda agents, yardstick_cases: general_suite.run_suite(
+        agents, n_steps=5, yardstick_cases=yardstick_cases))
+    output = tmp_path / "suite"
+    argv = [str(run), "--algo", "sac", "--every", "10000", "--output", str(output)]
+    general_curve.main(argv)
+    assert calls == {"yardstick": 1, "load": 2}  # 25k is not a multiple of --every
+    assert [p["steps"] for p in json.loads((output / "curve.json").read_text())["points"]] == [10_000, 20_000]
+    general_curve.main(argv)
+    assert calls == {"yardstick": 1, "load": 2}
+
+
+def test_main_needs_one_wall_offset_per_run_folder(general_curve, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        general_curve.main([str(tmp_path / "a"), str(tmp_path / "b"), "--algo", "sac", "--wall-offset", "5",
+                            "--output", str(tmp_path / "out")])
+    assert "--wall-offset needs one value per run folder (2), got 1" in capsys.readouterr().err

@@ -13,8 +13,8 @@ from phantom_omni.tasks import HELD_OUT_REFERENCE_SEEDS, HELD_OUT_STARTS, HeldOu
 from slgail_paper import evaluate as evaluate_cli
 from slgail_paper.agents import LoadedAgent
 from slgail_paper.evaluation import evaluate_tracking
-from slgail_paper.general_suite import (FAMILIES, YARDSTICK, general_cases, ratios, run_suite, suite_table,
-                                        within_target, write_suite)
+from slgail_paper.general_suite import (FAMILIES, YARDSTICK, evaluate_yardstick, general_cases, ratios, run_suite,
+                                        suite_table, within_target, write_suite)
 
 
 def test_cases_use_exactly_the_held_out_reference_seeds_and_starts():
@@ -95,6 +95,24 @@ def test_suite_writes_json_table_and_figure(tiny_result, tmp_path):
     for family in FAMILIES:
         assert f"| {family} | {YARDSTICK} | " in table
     assert paths[2].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and paths[2].stat().st_size < 200_000
+
+
+def test_precomputed_computed_torque_gives_the_same_result(tiny_result):
+    env = gym.make("PhantomOmniTracking-v0")
+    tiny = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [8]}, buffer_size=1, learning_starts=0, seed=0)
+    yardstick = evaluate_yardstick(n_steps=60)
+    reused = run_suite([LoadedAgent(tiny, "tiny", source="test")], n_steps=60, yardstick_cases=yardstick)
+    assert json.dumps(reused, sort_keys=False) == json.dumps(tiny_result, sort_keys=False)  # same numbers, same order
+
+
+def test_precomputed_computed_torque_must_cover_the_cases():
+    cases = [c for c in general_cases() if c.name in ("protocol DFENV", "reference 0")]
+    yardstick = evaluate_yardstick(cases[:1], n_steps=5)
+    with pytest.raises(ValueError, match=r"yardstick_cases hold cases \['protocol DFENV'\].*'reference 0'"):
+        run_suite([], cases, n_steps=5, yardstick_cases=yardstick)
+    ct = LoadedAgent(ComputedTorqueController(), YARDSTICK, source="computed_torque")
+    with pytest.raises(ValueError, match="is computed torque itself"):
+        run_suite([ct], cases[:1], n_steps=5, yardstick_cases=yardstick)
 
 
 def test_computed_torque_in_the_suite_matches_the_protocol_evaluator():

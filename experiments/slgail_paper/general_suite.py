@@ -57,6 +57,7 @@ __all__ = [
     "general_cases",
     "evaluate_cases",
     "run_suite",
+    "evaluate_yardstick",
     "ratios",
     "within_target",
     "suite_table",
@@ -181,11 +182,22 @@ def within_target(cases: Mapping[str, Any], yardstick: Mapping[str, Any]) -> dic
             for name, entry in cases.items()}
 
 
+def evaluate_yardstick(cases: Sequence[Case] | None = None, n_steps: int | None = None,
+                       env_kwargs: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Computed torque's :func:`evaluate_cases` on ``cases`` (default: the suite), for ``run_suite(yardstick_cases=)``."""
+    cases = list(general_cases() if cases is None else cases)
+    return evaluate_cases(ComputedTorqueController(), cases, dict(env_kwargs or {}), None, True, n_steps)
+
+
 def run_suite(agents: Sequence[LoadedAgent], cases: Sequence[Case] | None = None, deterministic: bool = True,
-              n_steps: int | None = None, env_kwargs: Mapping[str, Any] | None = None) -> dict[str, Any]:
+              n_steps: int | None = None, env_kwargs: Mapping[str, Any] | None = None,
+              yardstick_cases: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Evaluate ``agents`` and computed torque (added if no agent is it) on ``cases`` (default: the suite).
 
     :param env_kwargs: env options on top of each agent's own (``LoadedAgent.env_kwargs``)
+    :param yardstick_cases: computed torque's :func:`evaluate_cases` result on the same ``cases``, ``n_steps``
+        and ``env_kwargs``, to reuse instead of evaluating it again (it is deterministic and the same for every
+        agent, so a learning curve over checkpoints computes it once); only when no agent is computed torque
     :returns: ``{"cases": [...], "yardstick": label, "agents": {label: {"source", "cases", "ratios", "within_target"}}}``
     """
     cases = list(general_cases() if cases is None else cases)
@@ -194,15 +206,23 @@ def run_suite(agents: Sequence[LoadedAgent], cases: Sequence[Case] | None = None
         raise ValueError(f"case names must be unique, got {names}")
     agents = list(agents)
     yardstick = next((a for a in agents if isinstance(a.policy, ComputedTorqueController)), None)
+    if yardstick is not None and yardstick_cases is not None:
+        raise ValueError(f"yardstick_cases given but agent {yardstick.label!r} is computed torque itself")
     if yardstick is None:
         yardstick = LoadedAgent(ComputedTorqueController(), YARDSTICK, source="computed_torque")
-        agents = [*agents, yardstick]
+        if yardstick_cases is None:
+            agents = [*agents, yardstick]
+        else:
+            if sorted(yardstick_cases) != sorted(names):
+                raise ValueError(f"yardstick_cases hold cases {sorted(yardstick_cases)}, the suite runs {sorted(names)}")
     results: dict[str, Any] = {}
     for agent in agents:
         kwargs = {**agent.env_kwargs, **(env_kwargs or {})}
         results[agent.label] = {"source": agent.source,
                                 "cases": evaluate_cases(agent.policy, cases, kwargs, agent.vec_normalize_path,
                                                         deterministic, n_steps)}
+    if yardstick_cases is not None:
+        results[yardstick.label] = {"source": yardstick.source, "cases": dict(yardstick_cases)}
     reference = results[yardstick.label]["cases"]
     for entry in results.values():
         entry["ratios"] = ratios(entry["cases"], reference)
