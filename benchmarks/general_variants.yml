@@ -12,12 +12,34 @@ sac:
   exp_ep250: {base: general, env_kwargs: {max_episode_steps: 250}}
   # the learning rate decays linearly to 0 over the budget (rl-zoo's lin_ schedule)
   exp_lrlin: {base: general, learning_rate: lin_3e-4}
+  # curriculum: every start near the curve and no disturbance at first, the general shares by step 100k
+  exp_curriculum:
+    base: general
+    callback:
+      - sb3_slgail.callbacks.DivergenceCallback
+      - slgail_paper.curriculum.TaskCurriculumCallback:
+          steps: 100000
+          schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
+  # discount 0.99 (horizon ~100 steps = 1 s, the slowest start transients) instead of 0.98
+  exp_gamma99: {base: general, gamma: 0.99}
+  # wider networks: 400-300 (TD3/DDPG's) instead of SB3's 256-256
+  exp_net400: {base: general, policy_kwargs: "dict(net_arch=[400, 300])"}
 
 recurrent_sac:
   negdist: {base: general}
   exp: {base: general, env_kwargs: {reward: exp}}
   # the recurrent critic Q(h_t, a_t) (its own LSTM) instead of the paper's MLP critic
   negdist_critic_lstm: {base: general, policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1, enable_critic_lstm=True)"}
+  # the curriculum of sac/exp_curriculum
+  negdist_curriculum:
+    base: general
+    callback:
+      - slgail_paper.curriculum.TaskCurriculumCallback:
+          steps: 100000
+          schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
+  # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
+  negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
+  negdist_gamma99: {base: general, gamma: 0.99}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)

@@ -23,6 +23,7 @@ were constructor arguments.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Mapping, Sequence
 
 import gymnasium as gym
@@ -171,7 +172,8 @@ class RandomTasks(_DrawnOptions):
       none in the others, whatever the wrapped env's own ``disturbance_probability``.
 
     :attr:`task` describes the current episode's draw (``kind``: protocol/near/far, ``reference_seed``,
-    ``disturbed``).
+    ``disturbed``). :meth:`set_distribution` changes the distribution from the next reset on (a curriculum,
+    e.g. :class:`slgail_paper.curriculum.TaskCurriculumCallback` through ``VecEnv.env_method``).
 
     :param env: the environment (its observation, action, reward and time limit are unchanged)
     :param distribution_kwargs: parameters of :class:`~phantom_omni.tasks.TaskDistribution`
@@ -188,6 +190,20 @@ class RandomTasks(_DrawnOptions):
     def draw_options(self, rng: np.random.Generator) -> dict[str, Any]:
         options, self.task = self.distribution.sample(rng)
         return options
+
+    def set_distribution(self, **changes: Any) -> TaskDistribution:
+        """Replace some parameters of the distribution (validated as at construction); the episodes from the
+        next reset on are drawn from it. The draws stay those of the env's seeded generator.
+
+        :param changes: :class:`~phantom_omni.tasks.TaskDistribution` parameters and their new values
+        :returns: the new distribution
+        :raises ValueError: for a parameter it does not have or a value out of its range
+        """
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(TaskDistribution)})
+        if unknown:
+            raise ValueError(f"RandomTasks.set_distribution: TaskDistribution has no parameter(s) {unknown}")
+        self.distribution = dataclasses.replace(self.distribution, **changes)
+        return self.distribution
 
 
 # ---------------------------------------------------------------------------------------------- legacy
