@@ -21,8 +21,8 @@ Three numbers per axis, each the RMSE over the 3000 steps that the first ``--hor
   the shipped SAC and RecurrentSAC): its first steps, the other steps and the whole episode.
 
 Compare with the paper's SL-GAIL RMSE (Table 2: 10.1 / 19.75 / 5.2 mm): a controller meets a cell only
-if its transient plus the rest of its episode fits under it. Writes
-``benchmarks/results/transient_bound.{json,md}``.
+if its transient plus the rest of its episode fits under it. Writes ``OUTPUT.{json,md}`` (``--output``,
+default ``benchmarks/results/transient_bound``).
 """
 
 from __future__ import annotations
@@ -70,12 +70,16 @@ def optimise(base, horizon: int, objective, rng: np.random.Generator, n_random: 
     return best.reshape(horizon, 3)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--horizon", type=int, default=15, help="steps counted as the transient")
     parser.add_argument("--agents", nargs="*", default=list(SHIPPED), help="ALGO:PATH of trained agents to split the same way")
-    args = parser.parse_args()
+    parser.add_argument("--output", type=Path, default=RESULTS / "transient_bound",
+                        help="where to write OUTPUT.md and OUTPUT.json (default: benchmarks/results/transient_bound)")
+    args = parser.parse_args(argv)
     k = args.horizon
+    if k < 1:
+        parser.error(f"--horizon must be >= 1, got {k}")
     env = make_protocol_env("PhantomOmniTracking-v0")
     env.reset(seed=0)
     base = env.unwrapped
@@ -118,7 +122,8 @@ def main() -> None:
     fmt = lambda v: " / ".join(f"{x:.2f}" for x in v)  # noqa: E731
     lines = ["# The protocol's start transient and the RMSE", "", "Command: `python benchmarks/transient_bound.py"
              + (f" --horizon {k}" if k != 15 else "")
-             + ("" if tuple(args.agents) == SHIPPED else " --agents " + " ".join(args.agents)) + "`", "",
+             + ("" if tuple(args.agents) == SHIPPED else " --agents " + " ".join(args.agents))
+             + ("" if args.output == RESULTS / "transient_bound" else f" --output {args.output}") + "`", "",
              f"Initial error {fmt(result['initial_error_mm'])} mm (X / Y / Z). RMSE contributions over the {n_steps} "
              f"steps of the first {k} steps, mm per axis (see the script's docstring):", "",
              "| quantity | X / Y / Z (mm) |", "|---|---|",
@@ -137,9 +142,10 @@ def main() -> None:
         lines.append("")
     report = "\n".join(lines)
     print(report)
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "transient_bound.md").write_text(report)
-    (RESULTS / "transient_bound.json").write_text(json.dumps(result, indent=1))
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.with_name(args.output.name + ".md").write_text(report)
+    args.output.with_name(args.output.name + ".json").write_text(json.dumps(result, indent=1))
+    return result
 
 
 if __name__ == "__main__":
