@@ -39,11 +39,22 @@ recurrent_sac:
           schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
   # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
   negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
+  # reward exp with the curriculum: near starts first, where exp has a gradient (from far starts alone the arm
+  # stayed at a joint limit, variant exp)
+  exp_curriculum:
+    base: general
+    env_kwargs: {reward: exp}
+    callback:
+      - slgail_paper.curriculum.TaskCurriculumCallback:
+          steps: 100000
+          schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
   negdist_gamma99: {base: general, gamma: 0.99}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
   negdist: {base: general}
+  # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
+  negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
 
 sac_gail:
   # --demonstrations: as slgail's

@@ -85,10 +85,10 @@ def test_a_variant_can_start_from_another_packaged_config_folder():
         sweep.zoo_entry("sac", base="no_such_folder")
 
 
-@pytest.mark.parametrize("algo", ["sac", "recurrent_sac"])
-def test_the_general_variants_train_with_the_reward_they_are_named_after(algo):
-    assert sweep.variant_config(algo, "exp", GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == "exp"
-    assert sweep.variant_config(algo, "negdist", GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == "negative_distance"
+@pytest.mark.parametrize("algo,variant", [(a, v) for a in ("sac", "recurrent_sac") for v in GENERAL_VARIANTS[a]])
+def test_the_general_variants_train_with_the_reward_they_are_named_after(algo, variant):
+    reward = {"exp": "exp", "negdist": "negative_distance"}[variant.split("_")[0]]
+    assert sweep.variant_config(algo, variant, GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == reward
 
 
 def test_bad_variants_are_named(tmp_path, recipe, capsys):
@@ -315,3 +315,11 @@ def test_collect_joins_the_curves_of_a_run_still_going_or_killed(recipe, tmp_pat
     assert [p["wall_time"] for p in record["curve"]] == [1.0, 2.0, 5.0, 6.0]  # 2 s to the resume point, then its own
     assert record["resumed_at"] == [200] and not record["complete"]
     assert "| sac | vecnorm_exp_short | 400 | 1 (0 complete) |" in (tmp_path / "results" / "summary.md").read_text()
+
+
+@pytest.mark.parametrize("variant", list(GENERAL_VARIANTS["sac"]))
+def test_general_sac_variants_keep_the_divergence_guard(variant):
+    """A variant's ``callback`` list replaces the base config's: SAC's must still hold its DivergenceCallback."""
+    names = [c if isinstance(c, str) else next(iter(c))
+             for c in sweep.variant_config("sac", variant, GENERAL_VARIANTS, eval_freq=1000)["callback"]]
+    assert names[0] == "sb3_slgail.callbacks.DivergenceCallback" and names[-1].endswith("ProtocolEvalCallback")
