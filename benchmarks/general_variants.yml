@@ -39,6 +39,8 @@ recurrent_sac:
           schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
   # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
   negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
+  # general SAC's recipe (reward exp, every learning rate 3e-4) with the LSTM actor
+  exp_qflr: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4}
   # reward exp with the curriculum: near starts first, where exp has a gradient (from far starts alone the arm
   # stayed at a joint limit, variant exp)
   exp_curriculum:
