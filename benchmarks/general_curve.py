@@ -144,14 +144,14 @@ def main(argv: list[str] | None = None) -> None:
         if args.final and (run / f"{ENV}.zip").exists():
             found.append((None, run / f"{ENV}.zip"))
         for steps, path in sorted(found, key=lambda f: (f[0] is None, f[0] or 0)):
-            if steps is not None and (args.output / f"checkpoint_{steps}.json").exists():
-                continue
-            agent = load_agent(f"{args.algo}:{path}", args.label)
-            if steps is None:
+            agent = None
+            if steps is None:  # the final model: its step count is in the model
+                agent = load_agent(f"{args.algo}:{path}", args.label)
                 steps = int(agent.policy.num_timesteps)
             out_name = f"checkpoint_{steps}"
             if (args.output / f"{out_name}.json").exists():
                 continue
+            agent = agent or load_agent(f"{args.algo}:{path}", args.label)
             tick = time.time()
             if yardstick is None:
                 yardstick = evaluate_yardstick()

@@ -17,7 +17,7 @@ sac:
     base: general
     callback:
       - sb3_slgail.callbacks.DivergenceCallback
-      - slgail_paper.curriculum.TaskCurriculumCallback:
+      - slgail_paper.curriculum.TaskCurriculumCallback: &curriculum
           steps: 100000
           schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
   # discount 0.99 (horizon ~100 steps = 1 s, the slowest start transients) instead of 0.98
@@ -34,9 +34,7 @@ recurrent_sac:
   negdist_curriculum:
     base: general
     callback:
-      - slgail_paper.curriculum.TaskCurriculumCallback:
-          steps: 100000
-          schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
+      - slgail_paper.curriculum.TaskCurriculumCallback: *curriculum
   # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
   negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
   # general SAC's recipe (reward exp, every learning rate 3e-4) with the LSTM actor
@@ -47,9 +45,7 @@ recurrent_sac:
     base: general
     env_kwargs: {reward: exp}
     callback:
-      - slgail_paper.curriculum.TaskCurriculumCallback:
-          steps: 100000
-          schedule: {near_start_share: [1.0, 0.3], disturbance_share: [0.0, 0.3]}
+      - slgail_paper.curriculum.TaskCurriculumCallback: *curriculum
   negdist_gamma99: {base: general, gamma: 0.99}
 
 slgail:

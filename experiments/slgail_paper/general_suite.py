@@ -211,10 +211,9 @@ def run_suite(agents: Sequence[LoadedAgent], cases: Sequence[Case] | None = None
     if yardstick is None:
         yardstick = LoadedAgent(ComputedTorqueController(), YARDSTICK, source="computed_torque")
         if yardstick_cases is None:
-            agents = [*agents, yardstick]
-        else:
-            if sorted(yardstick_cases) != sorted(names):
-                raise ValueError(f"yardstick_cases hold cases {sorted(yardstick_cases)}, the suite runs {sorted(names)}")
+            yardstick_cases = evaluate_yardstick(cases, n_steps, env_kwargs)
+        elif sorted(yardstick_cases) != sorted(names):
+            raise ValueError(f"yardstick_cases hold cases {sorted(yardstick_cases)}, the suite runs {sorted(names)}")
     results: dict[str, Any] = {}
     for agent in agents:
         kwargs = {**agent.env_kwargs, **(env_kwargs or {})}
