@@ -47,6 +47,9 @@ recurrent_sac:
     callback:
       - slgail_paper.curriculum.TaskCurriculumCallback: *curriculum
   negdist_gamma99: {base: general, gamma: 0.99}
+  # reward negative_log, −log(1 + ς d / ϵ): a gradient far from the curve (as negative_distance, where exp is ≈ 0
+  # and the arm can sit at a joint limit) and sharp near it (as exp), with general SAC's learning rates
+  neglog_qflr: {base: general, env_kwargs: {reward: negative_log}, qf_learning_rate: !!float 3e-4}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)

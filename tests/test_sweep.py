@@ -87,7 +87,7 @@ def test_a_variant_can_start_from_another_packaged_config_folder():
 
 @pytest.mark.parametrize("algo,variant", [(a, v) for a in ("sac", "recurrent_sac") for v in GENERAL_VARIANTS[a]])
 def test_the_general_variants_train_with_the_reward_they_are_named_after(algo, variant):
-    reward = {"exp": "exp", "negdist": "negative_distance"}[variant.split("_")[0]]
+    reward = {"exp": "exp", "negdist": "negative_distance", "neglog": "negative_log"}[variant.split("_")[0]]
     assert sweep.variant_config(algo, variant, GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == reward
 
 
