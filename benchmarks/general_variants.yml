@@ -26,30 +26,40 @@ sac:
   exp_net400: {base: general, policy_kwargs: "dict(net_arch=[400, 300])"}
 
 recurrent_sac:
-  negdist: {base: general}
-  exp: {base: general, env_kwargs: {reward: exp}}
+  # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor (reward exp, every learning
+  # rate 3e-4); the variants below spell out what they change, so their records stay valid whatever the default.
+  exp_qflr: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4}
+  # the paper recipe's critic learning rate, 3e-3, ten times SAC's
+  exp: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-3}
+  # reward negative_distance (the paper-curve RecurrentSAC's), with the paper recipe's critic learning rate
+  negdist: {base: general, env_kwargs: {reward: negative_distance}, qf_learning_rate: !!float 3e-3}
   # the recurrent critic Q(h_t, a_t) (its own LSTM) instead of the paper's MLP critic
-  negdist_critic_lstm: {base: general, policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1, enable_critic_lstm=True)"}
+  negdist_critic_lstm:
+    base: general
+    env_kwargs: {reward: negative_distance}
+    qf_learning_rate: !!float 3e-3
+    policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1, enable_critic_lstm=True)"
   # the curriculum of sac/exp_curriculum
   negdist_curriculum:
     base: general
+    env_kwargs: {reward: negative_distance}
+    qf_learning_rate: !!float 3e-3
     callback:
       - slgail_paper.curriculum.TaskCurriculumCallback: *curriculum
-  # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
-  negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
-  # general SAC's recipe (reward exp, every learning rate 3e-4) with the LSTM actor
-  exp_qflr: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4}
-  # reward exp with the curriculum: near starts first, where exp has a gradient (from far starts alone the arm
-  # stayed at a joint limit, variant exp)
+  negdist_qflr: {base: general, env_kwargs: {reward: negative_distance}, qf_learning_rate: !!float 3e-4}
+  # reward exp with the curriculum: near starts first, where exp has a gradient
   exp_curriculum:
     base: general
     env_kwargs: {reward: exp}
+    qf_learning_rate: !!float 3e-3
     callback:
       - slgail_paper.curriculum.TaskCurriculumCallback: *curriculum
-  negdist_gamma99: {base: general, gamma: 0.99}
+  negdist_gamma99: {base: general, env_kwargs: {reward: negative_distance}, qf_learning_rate: !!float 3e-3, gamma: 0.99}
   # reward negative_log, −log(1 + ς d / ϵ): a gradient far from the curve (as negative_distance, where exp is ≈ 0
-  # and the arm can sit at a joint limit) and sharp near it (as exp), with general SAC's learning rates
+  # and the arm can sit at a joint limit) and sharp near it (as exp)
   neglog_qflr: {base: general, env_kwargs: {reward: negative_log}, qf_learning_rate: !!float 3e-4}
+  # the general recipe on shorter windows: 64 windows of 4 steps per 256-transition batch instead of 16 of 16
+  exp_qflr_seq4: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4, sequence_length: 4}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)

@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 from sb3_slgail.registry import algorithm_class
+from sb3_slgail.runs import differing_keys
 from sb3_slgail.zoo import ZOO_KEYS, constructor_arguments
 from slgail_paper import sweep
 from slgail_paper.agents import load_agent
@@ -89,6 +90,22 @@ def test_a_variant_can_start_from_another_packaged_config_folder():
 def test_the_general_variants_train_with_the_reward_they_are_named_after(algo, variant):
     reward = {"exp": "exp", "negdist": "negative_distance", "neglog": "negative_log"}[variant.split("_")[0]]
     assert sweep.variant_config(algo, variant, GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == reward
+
+
+GENERAL_RECORDS = sorted((ROOT / "benchmarks" / "results" / "general" / "sweep").glob("*__seed*.json"))
+
+
+@pytest.mark.parametrize("record_path", GENERAL_RECORDS, ids=lambda path: path.stem)
+def test_the_committed_general_records_still_resolve_from_their_variants(record_path):
+    """A change of a packaged general config must leave every variant with a record training what it trained
+    (the variants spell out what they change), or resuming the run would be refused and the record mislead."""
+    record = json.loads(record_path.read_text())
+    algo = max((a for a in GENERAL_VARIANTS if record["algo"] == a or record["algo"].startswith(a + "_")), key=len)
+    eval_freq = next(entry["slgail_paper.protocol_callback.ProtocolEvalCallback"]["eval_freq"]
+                     for entry in record["settings"]["zoo_config"]["callback"] if isinstance(entry, dict)
+                     and "slgail_paper.protocol_callback.ProtocolEvalCallback" in entry)
+    now = sweep.variant_config(algo, record["config"], GENERAL_VARIANTS, eval_freq=eval_freq)
+    assert differing_keys(record["settings"]["zoo_config"], now) == []
 
 
 def test_bad_variants_are_named(tmp_path, recipe, capsys):

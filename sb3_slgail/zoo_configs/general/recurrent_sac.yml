@@ -9,16 +9,18 @@
 #   python train.py --algo recurrent_sac --env PhantomOmniTracking-v0 -conf zoo_configs/general/recurrent_sac.yml \
 #       --seed 0 --num-threads 1 --save-freq 10000 -f logs/general
 #
-# Learning settings as zoo_configs/recurrent_sac.yml (the paper's Table A2, LSTM hidden 128, VecNormalize on
-# observations, gamma 0.98, reward negative_distance, 16-step training windows). RecurrentSAC's learn adds the
-# divergence check itself (no DivergenceCallback entry). What it reaches: benchmarks/results/general/.
+# Learning settings as zoo_configs/general/sac.yml (the paper's Table A2, VecNormalize on observations, gamma
+# 0.98, the reward exp, every learning rate 3e-4) with the LSTM actor (hidden 128) trained on 16-step windows.
+# Under exp the arm can first sit at a joint limit for tens of thousands of steps (the reward is ~0 far from
+# every curve) before it finds the curve. RecurrentSAC's learn adds the divergence check itself (no
+# DivergenceCallback entry). What it reaches, and the recipes it was chosen over: benchmarks/results/general/.
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 1e6
   policy: 'MlpLstmPolicy'
   policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1)"
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs:
-    reward: negative_distance
+    reward: exp
     max_episode_steps: 500
   env_wrapper:
     - phantom_omni.wrappers.RandomTasks:
@@ -28,7 +30,7 @@ PhantomOmniTracking-v0: &phantom
         disturbance_probability: 0.2
   gamma: 0.98
   learning_rate: !!float 3e-4
-  qf_learning_rate: !!float 3e-3
+  qf_learning_rate: !!float 3e-4
   ent_coef_learning_rate: !!float 3e-4
   tau: 0.005
   buffer_size: 1000000
