@@ -27,39 +27,33 @@ sac:
 
 recurrent_sac:
   # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor (reward exp, every learning
-  # rate 3e-4); the variants below spell out what they change, so their records stay valid whatever the default.
-  exp_qflr: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4}
+  # rate 3e-4); the variants below spell out reward and critic rate, so their records stay valid whatever the default.
+  exp_qflr: &exp_qflr {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4}
   # the paper recipe's critic learning rate, 3e-3, ten times SAC's
-  exp: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-3}
+  exp: &exp {<<: *exp_qflr, qf_learning_rate: !!float 3e-3}
   # reward negative_distance (the paper-curve RecurrentSAC's), with the paper recipe's critic learning rate
-  negdist: {base: general, env_kwargs: {reward: negative_distance}, qf_learning_rate: !!float 3e-3}
+  negdist: &negdist {<<: *exp, env_kwargs: {reward: negative_distance}}
   # the recurrent critic Q(h_t, a_t) (its own LSTM) instead of the paper's MLP critic
   negdist_critic_lstm:
-    base: general
-    env_kwargs: {reward: negative_distance}
-    qf_learning_rate: !!float 3e-3
+    <<: *negdist
     policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1, enable_critic_lstm=True)"
   # the curriculum of sac/exp_curriculum
   negdist_curriculum:
-    base: general
-    env_kwargs: {reward: negative_distance}
-    qf_learning_rate: !!float 3e-3
+    <<: *negdist
     callback:
       - slgail_paper.curriculum.TaskCurriculumCallback: *curriculum
-  negdist_qflr: {base: general, env_kwargs: {reward: negative_distance}, qf_learning_rate: !!float 3e-4}
+  negdist_qflr: {<<: *negdist, qf_learning_rate: !!float 3e-4}
   # reward exp with the curriculum: near starts first, where exp has a gradient
   exp_curriculum:
-    base: general
-    env_kwargs: {reward: exp}
-    qf_learning_rate: !!float 3e-3
+    <<: *exp
     callback:
       - slgail_paper.curriculum.TaskCurriculumCallback: *curriculum
-  negdist_gamma99: {base: general, env_kwargs: {reward: negative_distance}, qf_learning_rate: !!float 3e-3, gamma: 0.99}
+  negdist_gamma99: {<<: *negdist, gamma: 0.99}
   # reward negative_log, −log(1 + ς d / ϵ): a gradient far from the curve (as negative_distance, where exp is ≈ 0
   # and the arm can sit at a joint limit) and sharp near it (as exp)
-  neglog_qflr: {base: general, env_kwargs: {reward: negative_log}, qf_learning_rate: !!float 3e-4}
+  neglog_qflr: {<<: *exp_qflr, env_kwargs: {reward: negative_log}}
   # the general recipe on shorter windows: 64 windows of 4 steps per 256-transition batch instead of 16 of 16
-  exp_qflr_seq4: {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4, sequence_length: 4}
+  exp_qflr_seq4: {<<: *exp_qflr, sequence_length: 4}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
