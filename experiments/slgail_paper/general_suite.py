@@ -23,6 +23,8 @@ per joint (Eqs. 27–29, mean over the case's seeds), and the ratio of each to c
 (:class:`~phantom_omni.controllers.ComputedTorqueController`, run always). The issue's target for the
 general agents is marked per cell: AAE ≤ max(2 × computed torque's, 3 mm).
 :func:`write_suite` writes ``<name>.json``, ``<name>.md`` and ``<name>.png`` (one panel per family).
+The issue's targets are on the median of 3 training seeds: :func:`median_over_seeds` combines the seeds'
+suite results into one, per cell.
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ __all__ = [
     "evaluate_yardstick",
     "ratios",
     "within_target",
+    "median_over_seeds",
     "suite_table",
     "plot_suite",
     "write_suite",
@@ -229,6 +232,61 @@ def run_suite(agents: Sequence[LoadedAgent], cases: Sequence[Case] | None = None
     return {"suite": "general", "cases": [c.as_dict() for c in cases], "yardstick": yardstick.label,
             "n_steps": n_steps or 3000, "deterministic": deterministic, "agents": results,
             "target": f"AAE per axis <= max({TARGET_FACTOR:g} x {yardstick.label}'s, {TARGET_FLOOR * 1e3:g} mm)"}
+
+
+def median_over_seeds(results: Sequence[Mapping[str, Any]], label: str,
+                      seed_labels: Sequence[str] | None = None) -> dict[str, Any]:
+    """Combine the suite results of one configuration's training seeds into one, per cell (issue 22's
+    "median of 3 seeds"): for every case, metric and axis, the median over the seeds of each seed's
+    mean over the case's episodes.
+
+    :param results: :func:`run_suite` results (or their JSON), one per training seed, each with exactly one
+        agent besides the yardstick, all on the same cases, episode length and yardstick numbers
+    :param label: the configuration's name; the combined agent is ``"<label> (median)"`` and each seed's
+        agent ``"<label> (seed <s>)"``
+    :param seed_labels: the seeds' names ``s`` (default ``0, 1, …``)
+    :returns: a :func:`run_suite`-shaped result with each seed's agent, the median agent (its ``"mean"`` entries
+        are the medians, its ``"per_seed"`` entries each seed's mean, its ``"seeds"`` the seed labels) and the
+        yardstick; ratios and targets of the median agent are recomputed from its medians; ``"combined"`` names
+        the seeds and the checkpoint each result scored (when the result says)
+    """
+    results = list(results)
+    if not results:
+        raise ValueError("median_over_seeds needs at least one suite result")
+    seed_labels = [str(s) for s in (range(len(results)) if seed_labels is None else seed_labels)]
+    if len(seed_labels) != len(results) or len(set(seed_labels)) != len(seed_labels):
+        raise ValueError(f"need one distinct seed label per result: {len(results)} results, labels {seed_labels}")
+    first = results[0]
+    yard = first["yardstick"]
+    names = [c["name"] for c in first["cases"]]
+    agents: dict[str, Any] = {}
+    for seed, result in zip(seed_labels, results):
+        mine = [a for a in result["agents"] if a != result["yardstick"]]
+        if len(mine) != 1:
+            raise ValueError(f"seed {seed}: a suite result with one agent besides {result['yardstick']!r} is needed, "
+                             f"got {list(result['agents'])}")
+        if [c["name"] for c in result["cases"]] != names or result["n_steps"] != first["n_steps"]:
+            raise ValueError(f"seed {seed}: its cases / episode length differ from seed {seed_labels[0]}'s")
+        if result["yardstick"] != yard or not all(
+                np.allclose(result["agents"][yard]["cases"][n][key]["mean"], first["agents"][yard]["cases"][n][key]["mean"])
+                for n in names for key in _METRICS):
+            raise ValueError(f"seed {seed}: its {yard} numbers differ from seed {seed_labels[0]}'s, so the results were "
+                             f"not made on the same suite")
+        agents[f"{label} (seed {seed})"] = result["agents"][mine[0]]
+    cases: dict[str, Any] = {}
+    for name in names:
+        entry: dict[str, Any] = {"seeds": seed_labels}
+        for key in _METRICS:
+            per_seed = np.array([agent["cases"][name][key]["mean"] for agent in agents.values()], float)
+            entry[key] = {"mean": np.median(per_seed, axis=0).tolist(), "per_seed": per_seed.tolist()}
+        cases[name] = entry
+    reference = first["agents"][yard]["cases"]
+    median = {"source": "median of " + ", ".join(str(a.get("source")) for a in agents.values()), "cases": cases,
+              "ratios": ratios(cases, reference), "within_target": within_target(cases, reference)}
+    return {**{k: v for k, v in first.items() if k not in ("agents", "command", "checkpoint")},
+            "combined": {"statistic": "median", "seeds": seed_labels,
+                         "checkpoints": [r.get("checkpoint") for r in results]},
+            "agents": {**agents, f"{label} (median)": median, yard: first["agents"][yard]}}
 
 
 # ---------------------------------------------------------------------------------------------- report

@@ -33,8 +33,11 @@ COLORS: dict[str, str] = {
 _EXTRA = ("#9467bd", "#8c564b", "#e377c2", "#17becf")
 
 
-_SEED_LABEL = re.compile(r"^(?P<algorithm>.*) \(seed (?P<seed>\d+)\)$")
-"""How the reports label one training seed of an algorithm: ``"SAC (seed 1)"``."""
+_SEED_LABEL = re.compile(r"^(?P<algorithm>.*) \((?:seed (?P<seed>\w+)|(?P<median>median))\)$")
+"""How the reports label one training seed of an algorithm, ``"SAC (seed 1)"``, and the median over its seeds,
+``"SAC (median)"``."""
+MEDIAN_MARKER = "*"
+"""The marker of an algorithm's median over seeds."""
 
 SEED_MARKERS = ("o", "^", "v", "D", "P", "X", "<", ">")
 """The marker of each training seed of an algorithm, in the order of its seeds."""
@@ -54,9 +57,12 @@ def color(label: str) -> str:
 
 def seed_marker(label: str, labels: Sequence[str]) -> str:
     """The marker of ``label`` among ``labels``: the k-th seed of an algorithm gets :data:`SEED_MARKERS` [k], so the
-    seeds of one algorithm share its colour and differ in marker."""
+    seeds of one algorithm share its colour and differ in marker; its median over seeds gets :data:`MEDIAN_MARKER`."""
+    match = _SEED_LABEL.match(label)
+    if match and match["median"]:
+        return MEDIAN_MARKER
     name = _algorithm(label)
-    k = [other for other in labels if _algorithm(other) == name].index(label)
+    k = [other for other in labels if _algorithm(other) == name and not other.endswith("(median)")].index(label)
     return SEED_MARKERS[k % len(SEED_MARKERS)]
 
 
