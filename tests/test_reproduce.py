@@ -175,6 +175,10 @@ def test_verdicts_follow_the_numbers() -> None:
     claims = verdicts(results, training)
     assert all("does not hold" in claims[k] for k in "bcd") and "10.0 paper episodes" not in claims["a"]
     assert "not measurable" in verdicts({}, {})["a"]
+    assert verdicts({}, {})["c"].endswith("not measurable (no SL-GAIL agent).")
+    # without SL-GAIL, (c) still gives the ratio of every agent it has
+    without = verdicts({"SAC": cell(0.01, 0.02, 1.0), "computed torque": cell(0.002, 0.006, 1.0)}, training)["c"]
+    assert "not measurable (no SL-GAIL agent); " in without and "SAC 2.00, computed torque 3.00" in without
 
 
 def test_an_agent_without_evaluations_npz_has_its_protocol_curve(tmp_path: Path) -> None:

@@ -251,10 +251,12 @@ def verdicts(results: Mapping[str, Mapping[str, Any]], training: Mapping[str, Ma
 
     ratios = {label: ratio(label) for label in results}
     r_gail = ratios.get("SL-GAIL")
+    others = ", ".join(f"{label} {r:.2f}" for label, r in ratios.items() if r is not None and label != "SL-GAIL")
     if r_gail is None:
-        out["c"] = "(c) SL-GAIL's tracking barely changes under disturbance: not measurable (no SL-GAIL agent)."
+        out["c"] = "(c) SL-GAIL's tracking barely changes under disturbance: not measurable (no SL-GAIL agent)" + (
+            f"; the DENV/DFENV AAE ratio, averaged over the axes, of the others: {others} (the paper's SL-GAIL: "
+            f"1.04)." if others else ".")
     else:
-        others = ", ".join(f"{label} {r:.2f}" for label, r in ratios.items() if r is not None and label != "SL-GAIL")
         holds = "holds" if r_gail <= 1.25 else "does not hold"
         out["c"] = (f"(c) SL-GAIL's tracking barely changes under disturbance — {holds} (threshold: DENV/DFENV AAE "
                     f"ratio ≤ 1.25): its ratio averaged over the axes is {r_gail:.2f} (others: {others}; the "
