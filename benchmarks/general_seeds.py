@@ -4,10 +4,10 @@
         --name checkpoint_300000 0=benchmarks/results/general/sac_exp_seed0/checkpoint_300000.json \\
         1=benchmarks/results/general/sac_exp_seed1/checkpoint_300000.json 2=...
 
-Reads one generalisation-suite JSON per seed, each given as ``SEED=PATH`` (or ``PATH``: seeds 0, 1, …) (``benchmarks/general_curve.py`` or ``python -m
-slgail_paper.evaluate --suite general`` wrote them), combines them with
-:func:`slgail_paper.general_suite.median_over_seeds` (per case, metric and axis, the median over the
-seeds) and writes ``<name>.{json,md,png}`` with every seed, the median and computed torque; prints the
+Reads one generalisation-suite JSON per training seed (``benchmarks/general_curve.py`` or ``python -m
+slgail_paper.evaluate --suite general`` wrote them), each given as ``SEED=PATH`` (or all as ``PATH``: seeds
+0, 1, …), combines them with :func:`slgail_paper.general_suite.median_over_seeds` (per case, metric and
+axis, the median over the seeds) and writes ``<name>.{json,md,png}`` with every seed, the median and computed torque; prints the
 cells within target per agent.
 """
 
