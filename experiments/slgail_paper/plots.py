@@ -48,6 +48,11 @@ def _algorithm(label: str) -> str:
     return match["algorithm"] if match else label
 
 
+def _is_median(label: str) -> bool:
+    match = _SEED_LABEL.match(label)
+    return bool(match and match["median"])
+
+
 def color(label: str) -> str:
     """The colour of ``label``'s algorithm (``"SAC (seed 1)"`` is SAC's colour; a stable extra colour for names
     outside :data:`COLORS`)."""
@@ -58,11 +63,10 @@ def color(label: str) -> str:
 def seed_marker(label: str, labels: Sequence[str]) -> str:
     """The marker of ``label`` among ``labels``: the k-th seed of an algorithm gets :data:`SEED_MARKERS` [k], so the
     seeds of one algorithm share its colour and differ in marker; its median over seeds gets :data:`MEDIAN_MARKER`."""
-    match = _SEED_LABEL.match(label)
-    if match and match["median"]:
+    if _is_median(label):
         return MEDIAN_MARKER
     name = _algorithm(label)
-    k = [other for other in labels if _algorithm(other) == name and not other.endswith("(median)")].index(label)
+    k = [other for other in labels if _algorithm(other) == name and not _is_median(other)].index(label)
     return SEED_MARKERS[k % len(SEED_MARKERS)]
 
 
