@@ -32,7 +32,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from slgail_paper.agents import load_agent  # noqa: E402
-from slgail_paper.general_suite import FAMILIES, TARGET_FLOOR, evaluate_yardstick, run_suite, write_suite  # noqa: E402
+from slgail_paper.general_suite import (FAMILIES, TARGET_FLOOR, cells_within_target, evaluate_yardstick,  # noqa: E402
+                                        learned_agent, run_suite, write_suite)
 
 ENV = "PhantomOmniTracking-v0"
 _CHECKPOINT = re.compile(r"^rl_model_(\d+)_steps\.zip$")
@@ -56,25 +57,19 @@ def family_means(result: dict, label: str) -> dict[str, list[float]]:
     return out
 
 
-def learned_agent(result: dict, path: Path) -> str:
-    """The label of the one learned agent (not computed torque) of a checkpoint's suite result."""
-    labels = [name for name in result["agents"] if name != result["yardstick"]]
-    if len(labels) != 1:
-        raise ValueError(f"{path}: expected one learned agent beside {result['yardstick']!r}, found {labels}")
-    return labels[0]
-
-
 def curve(output: Path, label: str) -> dict:
     """``curve.{json,md,png}`` from every ``checkpoint_<N>.json`` in ``output`` (named ``label``, whatever
     label each checkpoint was evaluated under)."""
     points = []
     for path in output.glob("checkpoint_*.json"):
         result = json.loads(path.read_text())
-        evaluated = learned_agent(result, path)
+        try:
+            evaluated = learned_agent(result)
+        except ValueError as error:
+            raise ValueError(f"{path}: {error}") from None
         agent = result["agents"][evaluated]
-        cells = [ok for entry in agent["within_target"].values() for ok in entry]
         points.append({"steps": result["checkpoint"]["steps"], "wall_time_s": result["checkpoint"]["wall_time_s"],
-                       "aae": family_means(result, evaluated), "within_target": [int(sum(cells)), len(cells)],
+                       "aae": family_means(result, evaluated), "within_target": list(cells_within_target(agent)),
                        "protocol_dfenv_aae": agent["cases"]["protocol DFENV"]["aae"]["mean"],
                        "protocol_denv_aae": agent["cases"]["protocol DENV"]["aae"]["mean"]})
         yard = family_means(result, result["yardstick"])

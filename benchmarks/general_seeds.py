@@ -19,7 +19,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from slgail_paper.general_suite import median_over_seeds, write_suite
+from slgail_paper.general_suite import cells_within_target, median_over_seeds, write_suite
 
 
 def _load(path: Path) -> dict:
@@ -52,8 +52,8 @@ def main(argv: list[str] | None = None) -> dict:
     command = "python benchmarks/general_seeds.py " + shlex.join(argv if argv is not None else sys.argv[1:])
     paths = write_suite(combined, args.output, args.name, command=command)
     for label, entry in combined["agents"].items():
-        cells = [ok for axes in entry["within_target"].values() for ok in axes]
-        print(f"{label}: {sum(cells)}/{len(cells)} cells within target")
+        within, cells = cells_within_target(entry)
+        print(f"{label}: {within}/{cells} cells within target")
     print("wrote " + ", ".join(str(p) for p in paths))
     return combined
 

@@ -62,6 +62,8 @@ __all__ = [
     "evaluate_yardstick",
     "ratios",
     "within_target",
+    "learned_agent",
+    "cells_within_target",
     "median_over_seeds",
     "suite_table",
     "plot_suite",
@@ -234,6 +236,23 @@ def run_suite(agents: Sequence[LoadedAgent], cases: Sequence[Case] | None = None
             "target": f"AAE per axis <= max({TARGET_FACTOR:g} x {yardstick.label}'s, {TARGET_FLOOR * 1e3:g} mm)"}
 
 
+def learned_agent(result: Mapping[str, Any]) -> str:
+    """The label of the one learned agent (not the yardstick) of a suite result.
+
+    :raises ValueError: the result has no learned agent or several
+    """
+    labels = [name for name in result["agents"] if name != result["yardstick"]]
+    if len(labels) != 1:
+        raise ValueError(f"expected one learned agent beside {result['yardstick']!r}, found {labels}")
+    return labels[0]
+
+
+def cells_within_target(entry: Mapping[str, Any]) -> tuple[int, int]:
+    """``(cells within target, cells)`` of one agent's entry of a suite result (its ``within_target``)."""
+    cells = [ok for axes in entry["within_target"].values() for ok in axes]
+    return int(sum(cells)), len(cells)
+
+
 def median_over_seeds(results: Sequence[Mapping[str, Any]], label: str,
                       seed_labels: Sequence[str] | None = None) -> dict[str, Any]:
     """Combine the suite results of one configuration's training seeds into one, per cell (issue 22's
@@ -261,10 +280,11 @@ def median_over_seeds(results: Sequence[Mapping[str, Any]], label: str,
     names = [c["name"] for c in first["cases"]]
     agents: dict[str, Any] = {}
     for seed, result in zip(seed_labels, results):
-        mine = [a for a in result["agents"] if a != result["yardstick"]]
-        if len(mine) != 1:
+        try:
+            mine = learned_agent(result)
+        except ValueError:
             raise ValueError(f"seed {seed}: a suite result with one agent besides {result['yardstick']!r} is needed, "
-                             f"got {list(result['agents'])}")
+                             f"got {list(result['agents'])}") from None
         if [c["name"] for c in result["cases"]] != names or result["n_steps"] != first["n_steps"]:
             raise ValueError(f"seed {seed}: its cases / episode length differ from seed {seed_labels[0]}'s")
         if result["yardstick"] != yard or not all(
@@ -272,7 +292,7 @@ def median_over_seeds(results: Sequence[Mapping[str, Any]], label: str,
                 for n in names for key in _METRICS):
             raise ValueError(f"seed {seed}: its {yard} numbers differ from seed {seed_labels[0]}'s, so the results were "
                              f"not made on the same suite")
-        agents[f"{label} (seed {seed})"] = result["agents"][mine[0]]
+        agents[f"{label} (seed {seed})"] = result["agents"][mine]
     cases: dict[str, Any] = {}
     for name in names:
         entry: dict[str, Any] = {"seeds": seed_labels}
