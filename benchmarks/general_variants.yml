@@ -60,6 +60,10 @@ slgail:
   negdist: {base: general}
   # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
   negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
+  # the hybrid reward r_D + w · r_env (env_reward_weight w = 1) with the env's reward exp: the discriminator's reward
+  # is nearly flat within a few mm of the expert (benchmarks/results/discriminator_sensitivity.md), exp is sharp
+  # there; every learning rate 3e-4, as the general RecurrentSAC's recipe (recurrent_sac/exp_qflr)
+  exp_hybrid_qflr: {base: general, env_kwargs: {reward: exp}, env_reward_weight: 1.0, qf_learning_rate: !!float 3e-4}
 
 sac_gail:
   # --demonstrations: as slgail's

@@ -89,6 +89,30 @@ def test_rewards_are_relabelled_with_the_current_discriminator(trained_gail):
     th.testing.assert_close(after.rewards.reshape(-1), expected.reshape(-1))
 
 
+@pytest.mark.parametrize("weight", [0.0, 0.5])
+def test_hybrid_reward_adds_the_weighted_env_reward(trained_gail, weight):
+    """``env_reward_weight`` w: the batch's reward is r_D + w · r_env (the env's stored reward); w = 0: r_D alone."""
+    model = trained_gail
+    model.disc_train_freq = 10**9  # sampling below does not train the discriminator
+    model.env_reward_weight = weight
+    np.random.seed(7)
+    hybrid = model._sample_replay(64).rewards
+    np.random.seed(7)
+    raw = model.replay_buffer.sample(64)
+    disc = model.adversarial.rewards(raw.observations, raw.actions, raw.next_observations, raw.dones)
+    assert th.count_nonzero(raw.rewards) > 0  # Pendulum's rewards are negative: the sum is not the discriminator's
+    th.testing.assert_close(hybrid, disc.reshape(raw.rewards.shape) + weight * raw.rewards)
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_hybrid_reward_weight_is_saved(tmp_path, demos, algo):
+    cls, policy = ALGOS[algo]
+    model = cls(policy, "Pendulum-v1", demonstrations=demos, buffer_size=100, env_reward_weight=0.25,
+                policy_kwargs=dict(net_arch=[16]))
+    model.save(tmp_path / "gail.zip")
+    assert cls.load(tmp_path / "gail.zip", demonstrations=demos).env_reward_weight == 0.25
+
+
 def test_expert_actions_are_put_on_the_generator_scale(demos):
     model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, buffer_size=100)
     np.testing.assert_allclose(model.adversarial.expert["acts"], flatten_transitions(demos)["acts"] / 2.0, atol=1e-6)
@@ -150,6 +174,9 @@ def test_shaped_reward_net_works(demos):
         ({"disc_train_freq": 0}, ValueError, "disc_train_freq"),
         ({"disc_batch_size": 0}, ValueError, "disc_batch_size"),
         ({"reward_net_class": th.nn.Linear}, ValueError, "RewardNet"),
+        ({"env_reward_weight": -1.0}, ValueError, "env_reward_weight must be a finite number >= 0"),
+        ({"env_reward_weight": float("nan")}, ValueError, "env_reward_weight must be a finite number >= 0"),
+        ({"env_reward_weight": "1"}, ValueError, "env_reward_weight"),
     ],
 )
 @pytest.mark.parametrize("algo", sorted(ALGOS))

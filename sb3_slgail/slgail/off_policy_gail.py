@@ -37,7 +37,10 @@ class AdversarialImitationMixin:
     trains the discriminator when it is due (every ``disc_train_freq`` generator gradient steps,
     ``n_disc_updates`` updates of ``disc_batch_size`` expert vs replay transitions each), then
     replaces the batch's rewards by the current discriminator's (Discriminator-Actor-Critic, Kostrikov
-    et al. 2019: no reward in the buffer is ever stale, the env's reward is never learnt from). When
+    et al. 2019: no reward in the buffer is ever stale). With ``env_reward_weight`` w > 0 the batch's
+    reward is the hybrid ``r_D(s, a) + w · r_env`` (Zhu et al. 2018, "Reinforcement and Imitation
+    Learning for Diverse Visuomotor Skills"): the imitation reward and the env's own task reward, as
+    stored in the buffer; with w = 0 (the default, GAIL proper) the env's reward is never learnt from. When
     the batch is flat transitions of ``disc_batch_size`` rows (SAC's), the first update uses it as
     its generator sample and its forward pass gives the batch's rewards (those of the discriminator
     before that update); a sequence buffer's windows are not reused (the discriminator draws single
@@ -63,6 +66,7 @@ class AdversarialImitationMixin:
         disc_train_freq: int = 1,
         gradient_penalty: float = 0.0,
         reward_form: str = "logit",
+        env_reward_weight: float = 0.0,
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
@@ -72,6 +76,10 @@ class AdversarialImitationMixin:
             raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
         if disc_train_freq < 1:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
+        weight_ok = isinstance(env_reward_weight, (int, float)) and not isinstance(env_reward_weight, bool)
+        if not (weight_ok and np.isfinite(env_reward_weight) and env_reward_weight >= 0):
+            raise ValueError(f"env_reward_weight must be a finite number >= 0 (0: the discriminator's reward alone), "
+                             f"got {env_reward_weight!r}")
         if reward_net is not None and not isinstance(reward_net, RewardNet):
             raise ValueError(f"reward_net must be an imitation RewardNet instance, got {type(reward_net).__name__}")
         if reward_net is not None:
@@ -88,6 +96,7 @@ class AdversarialImitationMixin:
         self.disc_train_freq = int(disc_train_freq)
         self.gradient_penalty = float(gradient_penalty)
         self.reward_form = reward_form
+        self.env_reward_weight = float(env_reward_weight)
         self._gen_steps_since_disc = 0
         self._disc_stats: dict[str, list[float]] = defaultdict(list)
         super().__init__(policy, env, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
@@ -150,14 +159,18 @@ class AdversarialImitationMixin:
            updates on ``disc_batch_size`` expert vs replay transitions; the first one uses this very
            batch as its generator sample when it is flat and of that size (:meth:`_as_generator_batch`),
            and then also gives the batch's rewards from its forward pass, before the update;
-        3. relabel: the batch's rewards are the discriminator's surrogate reward (the env's are dropped).
+        3. relabel: the batch's rewards are the discriminator's surrogate reward, plus ``env_reward_weight``
+           times the env's stored reward (with the default weight 0 the env's are dropped).
         """
         batch = super()._sample_replay(batch_size)  # type: ignore[misc]
         rewards = self._train_discriminator(batch) if self._disc_update_due() else None
         if rewards is None:
             rewards = self.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
         self._check_finite("discriminator reward", rewards)
-        return batch._replace(rewards=rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype))
+        rewards = rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype)
+        if self.env_reward_weight:
+            rewards = rewards + self.env_reward_weight * batch.rewards
+        return batch._replace(rewards=rewards)
 
     def _train_discriminator(self, batch: Any) -> th.Tensor | None:
         """``n_disc_updates`` discriminator updates; the rewards of ``batch`` if the first update used it."""

@@ -31,6 +31,8 @@ class SACGAIL(AdversarialImitationMixin, SACBase):
     :param disc_train_freq: train the discriminator every this many generator gradient steps
     :param gradient_penalty: weight of the discriminator's gradient penalty (0: none)
     :param reward_form: ``"logit"`` (log D − log(1−D), default), ``"gail"`` (−log(1−D)) or ``"log_d"`` (log D)
+    :param env_reward_weight: weight w of the env's reward in the hybrid reward ``r_D + w · r_env``
+        (Zhu et al. 2018); 0 (default): the discriminator's reward alone, GAIL proper
     :param kwargs: every other argument of :class:`~sb3_slgail.common.sac_base.SACBase` (SB3's SAC's,
         plus ``qf_learning_rate`` and ``ent_coef_learning_rate``)
     """

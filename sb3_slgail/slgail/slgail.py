@@ -31,5 +31,7 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param disc_train_freq: train the discriminator every this many generator gradient steps
     :param gradient_penalty: weight of the discriminator's gradient penalty (0: none)
     :param reward_form: ``"logit"`` (default), ``"gail"`` or ``"log_d"``
+    :param env_reward_weight: weight w of the env's reward in the hybrid reward ``r_D + w · r_env``
+        (Zhu et al. 2018); 0 (default): the discriminator's reward alone, GAIL proper
     :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
     """
