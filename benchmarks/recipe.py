@@ -7,6 +7,7 @@
     python benchmarks/recipe.py report
     python benchmarks/recipe.py config sac vecnorm_negdist_short     # the zoo config a variant trains with
     python benchmarks/recipe.py export --algo sac --variants vecnorm_exp_short --seeds 1 --steps 50000
+    python benchmarks/recipe.py snapshot --algo recurrent_sac --variants exp_qflr --seeds 0 --to DIR   # resumable, no replay buffer
 
 Results: one JSON per (algorithm, variant, seed) and ``summary.md`` / ``curves.png`` in
 ``benchmarks/results/recipe/``. Run folders (models, checkpoints, logs) under ``--logs`` (default
@@ -26,7 +27,7 @@ import yaml
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from slgail_paper.sweep import (  # noqa: E402
-    SweepRun, export, load_variants, report, run_sweep, sweep_settings, variant_config, write_record)
+    SweepRun, export, load_variants, report, run_sweep, snapshot, sweep_settings, variant_config, write_record)
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "recipe"
@@ -54,7 +55,8 @@ def main(argv: list[str] | None = None) -> None:
     run = sub.add_parser("run", help="train variants (skips finished runs, resumes interrupted ones)")
     exp = sub.add_parser("export", help="copy finished agents into the zoo layout (trained-agents/)")
     collect = sub.add_parser("collect", help="write the records of runs from their folders as they are (no training)")
-    for p in (run, exp, collect):
+    snap = sub.add_parser("snapshot", help="copy what resumes runs (newest checkpoint, no replay buffer) to --to")
+    for p in (run, exp, collect, snap):
         p.add_argument("--algo", default="sac")
         p.add_argument("--variants", nargs="+", required=True)
         p.add_argument("--seeds", nargs="+", type=int, default=[0])
@@ -69,6 +71,7 @@ def main(argv: list[str] | None = None) -> None:
                      help="train.py -params overriding the variant's hyperparameters, e.g. gradient_penalty:0 (needs --tag)")
     run.add_argument("--jobs", type=int, default=1)
     exp.add_argument("--to", type=Path, default=HERE.parent / "trained-agents")
+    snap.add_argument("--to", type=Path, required=True, help="snapshot folder; copy <to>/<run> back into --logs to resume")
     show = sub.add_parser("config", help="print the zoo config a variant trains with")
     show.add_argument("algo")
     show.add_argument("variant")
@@ -102,6 +105,16 @@ def main(argv: list[str] | None = None) -> None:
                 print(f"exported {r.name} to {export(r, args.to, args.steps, args.results)}")
             except ValueError as exc:
                 raise SystemExit(str(exc)) from None
+        return
+    if args.command == "snapshot":
+        for r in _runs(args, variants):
+            try:
+                copied = snapshot(r, args.to)
+            except ValueError as exc:
+                raise SystemExit(str(exc)) from None
+            latest = r.latest_checkpoint()
+            print(f"{r.name}: " + (f"checkpoint at step {copied.num_timesteps} copied to {args.to / r.name}" if copied
+                                   else f"{args.to / r.name} already holds step {latest.num_timesteps}"))
         return
     if args.command == "collect":
         demonstrations = None if args.demonstrations is None else str(Path(args.demonstrations).resolve())

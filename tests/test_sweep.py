@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import importlib
 import json
+import shutil
 from pathlib import Path
 
 import gymnasium as gym
@@ -230,6 +231,46 @@ def test_a_sweep_trains_through_the_zoo_resumes_and_exports(recipe, tmp_path):
     with pytest.raises(SystemExit, match="exists"):
         recipe.main(["--results", str(results), "export", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds",
                      "0", "--steps", "900", "--tag", "_t", "--logs", str(logs), "--to", str(tmp_path / "agents")])
+
+
+def test_a_snapshot_without_replay_buffer_resumes_the_run_elsewhere(recipe, tmp_path):
+    """``snapshot`` copies the newest checkpoint (model, VecNormalize) and the run's curves, not its replay buffer;
+    copied into empty logs, the same ``run`` command resumes from it; a newer snapshot replaces the older
+    checkpoint; a snapshot newer than the run is never overwritten."""
+    logs, results, snap = tmp_path / "logs", tmp_path / "results", tmp_path / "snapshot"
+    common = ["--results", str(results), "run", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds", "0",
+              "--eval-every", "300", "--params", *TINY, "--tag", "_t"]
+    take = ["--results", str(results), "snapshot", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds", "0",
+            "--tag", "_t", "--to", str(snap)]
+    recipe.main([*common, "--steps", "600", "--logs", str(logs)])
+    recipe.main([*take, "--logs", str(logs)])
+    run = sweep.SweepRun("sac", "vecnorm_exp_short", 0, logs, tag="_t")
+    (first,) = run.run_folders()
+    assert (first / "rl_model_replay_buffer_600_steps.pkl").is_file()
+    kept = snap / run.name / "sac" / first.name
+    assert sorted(p.name for p in kept.glob("rl_model_*")) == ["rl_model_600_steps.zip", "rl_model_vecnormalize_600_steps.pkl"]
+    assert (kept / CURVE_FILE).is_file() and (kept / "0.monitor.csv").is_file()
+    assert (kept / run.env_id / "config.yml").is_file() and (snap / run.name / "zoo_config.yml").is_file()
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    shutil.copytree(snap / run.name, elsewhere / run.name)
+    recipe.main([*common, "--steps", "900", "--logs", str(elsewhere)])
+    record = json.loads((results / "sac_t__vecnorm_exp_short__seed0.json").read_text())
+    assert [p["step"] for p in record["curve"]] == [300, 600, 900] and record["resumed_at"] == [600] and record["complete"]
+
+    moved = sweep.SweepRun("sac", "vecnorm_exp_short", 0, elsewhere, tag="_t")
+    assert sweep.snapshot(moved, snap).num_timesteps == 900
+    assert sweep.snapshot(moved, snap) is None  # already held
+    held = sorted(p.relative_to(snap / run.name).as_posix() for p in (snap / run.name).rglob("rl_model_*"))
+    second = moved.run_folders()[-1].name
+    assert held == [f"sac/{second}/rl_model_900_steps.zip", f"sac/{second}/rl_model_vecnormalize_900_steps.pkl"]
+    assert (snap / run.name / "sac" / first.name / CURVE_FILE).is_file()  # every folder's curve stays
+    with pytest.raises(SystemExit, match="holds step 900, newer than the run's newest checkpoint .step 600."):
+        recipe.main([*take, "--logs", str(logs)])
+    assert (snap / run.name / "sac" / second / "rl_model_900_steps.zip").is_file()
+    with pytest.raises(SystemExit, match="no checkpoint under"):
+        recipe.main([*take, "--logs", str(tmp_path / "empty")])
 
 
 def test_a_run_is_not_resumed_under_a_changed_variant(recipe, tmp_path):

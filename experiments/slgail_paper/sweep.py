@@ -54,6 +54,7 @@ __all__ = [
     "check_same_config",
     "report",
     "export",
+    "snapshot",
 ]
 
 TRAINING_STARTS = "phantom_omni.wrappers.TrainingStarts"
@@ -509,3 +510,61 @@ def export(run: SweepRun, to: Path, steps: int, results: Path) -> Path:
              f"{CURVE_FILE}: the deterministic paper-protocol evaluations during training"]
     (target / "command.txt").write_text("\n".join(lines) + "\n")
     return target
+
+
+_RUN_FOLDER_FILES = (CURVE_FILE, "0.monitor.csv", "{env}/config.yml", "{env}/args.yml", "{env}/command.txt")
+
+
+def _copy_atomic(source: Path, target: Path) -> None:
+    """Copy ``source`` to ``target`` through a temporary name: a killed copy leaves no half file under ``target``'s name."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(f".{target.name}.partial")
+    shutil.copy2(source, partial)
+    os.replace(partial, target)
+
+
+def snapshot(run: SweepRun, to: Path) -> Optional[Checkpoint]:
+    """Copy what resumes ``run`` on another machine, without its replay buffer, to ``to/<run name>/``.
+
+    The run's ``zoo_config.yml``; for every run folder its protocol curve, monitor file and the zoo's
+    ``<env>/`` files (``config.yml``, ``args.yml``, ``command.txt``); and the run's newest checkpoint (model and
+    VecNormalize statistics) in its run folder. The replay buffer (for RecurrentSAC ~1.2 GB at 1M transitions)
+    stays behind: copied back into ``<logs>``, the same ``recipe.py run`` command resumes the run from the
+    checkpoint with an empty replay buffer (the zoo warns; the record's ``resumed_at`` shows the break).
+    Once the new checkpoint is in place, the snapshot's older checkpoints of this run are removed, so a
+    snapshot holds one. Every file is copied through a temporary name (a killed snapshot leaves the
+    previous one whole).
+
+    :return: the checkpoint copied, or ``None`` if the snapshot already held it
+    :raises ValueError: the run has no checkpoint under ``<logs>``, or the snapshot holds a newer one than
+        the run (e.g. ``<logs>`` was lost and the run started again): nothing is overwritten
+    """
+    newest = run.latest_checkpoint()
+    if newest is None:
+        raise ValueError(f"{run.name}: no checkpoint under {run.folder} (nothing to snapshot)")
+    target = Path(to) / run.name
+    held = [c for c in map(Checkpoint.from_model_path, target.glob(f"{run.algo}/{run.env_id}_*/*_steps.zip"))
+            if c is not None]
+    if any(c.num_timesteps > newest.num_timesteps for c in held):
+        raise ValueError(f"{run.name}: the snapshot in {target} holds step {max(c.num_timesteps for c in held)}, newer "
+                         f"than the run's newest checkpoint (step {newest.num_timesteps}) under {run.folder}; "
+                         "nothing was copied (resume the run from the snapshot first, or remove it)")
+    for partial in target.rglob(".*.partial"):  # left by a killed snapshot
+        partial.unlink()
+    _copy_atomic(run.config_path, target / "zoo_config.yml")
+    for folder in run.run_folders():
+        for pattern in _RUN_FOLDER_FILES:
+            name = pattern.format(env=run.env_id)
+            if (folder / name).is_file():
+                _copy_atomic(folder / name, target / run.algo / folder.name / name)
+    if any(c.num_timesteps == newest.num_timesteps and c.model.parent.name == newest.model.parent.name for c in held):
+        return None
+    home = target / run.algo / newest.model.parent.name
+    if newest.vecnormalize.is_file():
+        _copy_atomic(newest.vecnormalize, home / newest.vecnormalize.name)
+    _copy_atomic(newest.model, home / newest.model.name)  # last: its presence marks the checkpoint whole
+    for old in held:
+        for path in (old.model, old.vecnormalize, old.replay_buffer):
+            path.unlink(missing_ok=True)
+    return newest
+
