@@ -567,4 +567,3 @@ def snapshot(run: SweepRun, to: Path) -> Optional[Checkpoint]:
         for path in (old.model, old.vecnormalize, old.replay_buffer):
             path.unlink(missing_ok=True)
     return newest
-

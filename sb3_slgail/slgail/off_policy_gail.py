@@ -39,8 +39,8 @@ class AdversarialImitationMixin:
     replaces the batch's rewards by the current discriminator's (Discriminator-Actor-Critic, Kostrikov
     et al. 2019: no reward in the buffer is ever stale). With ``env_reward_weight`` w > 0 the batch's
     reward is the hybrid ``r_D(s, a) + w · r_env`` (Zhu et al. 2018, "Reinforcement and Imitation
-    Learning for Diverse Visuomotor Skills"): the imitation reward and the env's own task reward, as
-    stored in the buffer; with w = 0 (the default, GAIL proper) the env's reward is never learnt from. When
+    Learning for Diverse Visuomotor Skills"): the imitation reward and the env's own task reward as the
+    replay batch gives it (scaled by VecNormalize if that normalises rewards); with w = 0 (the default, GAIL proper) the env's reward is never learnt from. When
     the batch is flat transitions of ``disc_batch_size`` rows (SAC's), the first update uses it as
     its generator sample and its forward pass gives the batch's rewards (those of the discriminator
     before that update); a sequence buffer's windows are not reused (the discriminator draws single

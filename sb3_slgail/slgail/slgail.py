@@ -14,7 +14,8 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     The generator is :class:`~sb3_slgail.RecurrentSAC` (an LSTM actor over windows of each episode);
     every sampled window's rewards are recomputed by the current discriminator, which is trained from
     replay vs expert transitions (see :mod:`sb3_slgail.slgail.adversarial`). Same adversarial code as
-    :class:`~sb3_slgail.SACGAIL`; the env's reward is only logged.
+    :class:`~sb3_slgail.SACGAIL`; by default the env's reward is only logged
+    (``env_reward_weight``: the hybrid reward).
 
     :param policy: ``"MlpLstmPolicy"`` (or a subclass of ``MlpLstmPolicy``)
     :param env: the environment (id, gym env or VecEnv)
