@@ -36,7 +36,7 @@ import yaml
 from phantom_omni.registration import DFENV_ID
 from sb3_slgail.checkpoints import Checkpoint, latest_checkpoint
 from sb3_slgail.files import atomic_write
-from sb3_slgail.runs import differing_keys
+from sb3_slgail.runs import clean_leftovers, differing_keys
 from sb3_slgail.zoo import ZOO_CONFIGS
 from slgail_paper.protocol_callback import CURVE_FILE, join_curves, read_curve
 from slgail_paper.zoo import TRAIN_COMMAND
@@ -516,11 +516,9 @@ _RUN_FOLDER_FILES = (CURVE_FILE, "0.monitor.csv", "{env}/config.yml", "{env}/arg
 
 
 def _copy_atomic(source: Path, target: Path) -> None:
-    """Copy ``source`` to ``target`` through a temporary name: a killed copy leaves no half file under ``target``'s name."""
+    """Copy ``source`` to ``target`` with :func:`~sb3_slgail.files.atomic_write`: a killed copy leaves no half file."""
     target.parent.mkdir(parents=True, exist_ok=True)
-    partial = target.with_name(f".{target.name}.partial")
-    shutil.copy2(source, partial)
-    os.replace(partial, target)
+    atomic_write(target, lambda temporary: shutil.copy2(source, temporary))
 
 
 def snapshot(run: SweepRun, to: Path) -> Optional[Checkpoint]:
@@ -533,7 +531,7 @@ def snapshot(run: SweepRun, to: Path) -> Optional[Checkpoint]:
     checkpoint with an empty replay buffer (the zoo warns; the record's ``resumed_at`` shows the break).
     Once the new checkpoint is in place, the snapshot's older checkpoints of this run are removed, so a
     snapshot holds one. Every file is copied through a temporary name (a killed snapshot leaves the
-    previous one whole).
+    previous one whole; its leftovers are removed by the next one, :func:`sb3_slgail.runs.clean_leftovers`).
 
     :return: the checkpoint copied, or ``None`` if the snapshot already held it
     :raises ValueError: the run has no checkpoint under ``<logs>``, or the snapshot holds a newer one than
@@ -549,8 +547,8 @@ def snapshot(run: SweepRun, to: Path) -> Optional[Checkpoint]:
         raise ValueError(f"{run.name}: the snapshot in {target} holds step {max(c.num_timesteps for c in held)}, newer "
                          f"than the run's newest checkpoint (step {newest.num_timesteps}) under {run.folder}; "
                          "nothing was copied (resume the run from the snapshot first, or remove it)")
-    for partial in target.rglob(".*.partial"):  # left by a killed snapshot
-        partial.unlink()
+    for folder in [target, *target.glob(f"{run.algo}/{run.env_id}_*")]:  # what a killed snapshot left
+        clean_leftovers(folder)
     _copy_atomic(run.config_path, target / "zoo_config.yml")
     for folder in run.run_folders():
         for pattern in _RUN_FOLDER_FILES:
