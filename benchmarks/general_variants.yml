@@ -64,6 +64,13 @@ slgail:
   # is nearly flat within a few mm of the expert (benchmarks/results/discriminator_sensitivity.md), exp is sharp
   # there; every learning rate 3e-4, as the general RecurrentSAC's recipe (recurrent_sac/exp_qflr)
   exp_hybrid_qflr: {base: general, env_kwargs: {reward: exp}, env_reward_weight: 1.0, qf_learning_rate: !!float 3e-4}
+  # the generator's LSTM actor first cloned from the same demonstrations (100 epochs of behaviour cloning,
+  # sb3_slgail.callbacks.BehaviorCloningCallback), then SL-GAIL proper; critic learning rate 3e-4
+  negdist_qflr_bc:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
 
 sac_gail:
   # --demonstrations: as slgail's
