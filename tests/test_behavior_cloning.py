@@ -1,6 +1,5 @@
 """Behaviour cloning (sb3_slgail.behavior_cloning, BehaviorCloningCallback): it imitates, and fails clearly."""
 
-import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
