@@ -71,6 +71,14 @@ slgail:
     qf_learning_rate: !!float 3e-4
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
+  # the same warm start, and a behaviour-cloning term in the generator's actor loss (bc_weight 0.4: TD3+BC's α = 2.5)
+  # that keeps it near the expert while critic and discriminator learn
+  negdist_qflr_bcreg:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
 
 sac_gail:
   # --demonstrations: as slgail's

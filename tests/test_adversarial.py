@@ -113,6 +113,31 @@ def test_hybrid_reward_weight_is_saved(tmp_path, demos, algo):
     assert cls.load(tmp_path / "gail.zip", demonstrations=demos).env_reward_weight == 0.25
 
 
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_bc_weight_is_saved_and_its_expert_index_is_not(tmp_path, demos, algo):
+    cls, policy = ALGOS[algo]
+    model = cls(policy, "Pendulum-v1", demonstrations=demos, buffer_size=100, bc_weight=0.4,
+                policy_kwargs=dict(net_arch=[16]))
+    model.save(tmp_path / "gail.zip")
+    loaded = cls.load(tmp_path / "gail.zip", demonstrations=demos)
+    assert loaded.bc_weight == 0.4 and "_bc_expert" in model._excluded_save_params()
+    assert np.isfinite(loaded._bc_loss().item())
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_bc_term_is_weight_times_q_scale_times_the_cloning_error(demos, algo):
+    cls, policy = ALGOS[algo]
+    model = cls(policy, "Pendulum-v1", demonstrations=demos, buffer_size=100, bc_weight=0.5, seed=3,
+                policy_kwargs=dict(net_arch=[16]))
+    assert cls(policy, "Pendulum-v1", demonstrations=demos, buffer_size=100)._actor_regularization(th.tensor(2.0)) == 0.0
+    state = model.adversarial.rng.bit_generator.state
+    term = model._actor_regularization(th.tensor(3.0))
+    model.adversarial.rng.bit_generator.state = state
+    th.testing.assert_close(term, 0.5 * 3.0 * model._bc_loss())
+    assert term.requires_grad  # the gradient reaches the actor
+    assert len(model._disc_stats["train/bc_loss"]) == 1
+
+
 def test_expert_actions_are_put_on_the_generator_scale(demos):
     model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, buffer_size=100)
     np.testing.assert_allclose(model.adversarial.expert["acts"], flatten_transitions(demos)["acts"] / 2.0, atol=1e-6)
@@ -177,6 +202,9 @@ def test_shaped_reward_net_works(demos):
         ({"env_reward_weight": -1.0}, ValueError, "env_reward_weight must be a finite number >= 0"),
         ({"env_reward_weight": float("nan")}, ValueError, "env_reward_weight must be a finite number >= 0"),
         ({"env_reward_weight": "1"}, ValueError, "env_reward_weight"),
+        ({"bc_weight": -0.1}, ValueError, "bc_weight must be a finite number >= 0"),
+        ({"bc_weight": float("inf")}, ValueError, "bc_weight must be a finite number >= 0"),
+        ({"bc_weight": True}, ValueError, "bc_weight"),
     ],
 )
 @pytest.mark.parametrize("algo", sorted(ALGOS))

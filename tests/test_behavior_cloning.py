@@ -118,3 +118,31 @@ def test_feed_forward_gail_generator_is_cloned_too(demos):
                     buffer_size=1000, policy_kwargs=dict(net_arch=[16, 16]))
     result = clone_behavior(model, demos, epochs=3)
     assert result.train_loss[-1] < result.train_loss[0]
+
+
+def _demo_error(model, demos):
+    """Mean squared error of the deterministic actor on every demonstration step (episodes from the zero state)."""
+    errors = []
+    for t in demos:
+        actions, state = [], None
+        starts = np.ones(1, dtype=bool)
+        for obs in t.obs[:-1]:
+            action, state = model.predict(obs[None], state=state, episode_start=starts, deterministic=True)
+            starts = np.zeros(1, dtype=bool)
+            actions.append(model.policy.scale_action(action[0]))
+        errors.append(np.mean((np.array(actions) - model.policy.scale_action(t.acts)) ** 2))
+    return float(np.mean(errors))
+
+
+@pytest.mark.slow
+def test_bc_term_keeps_a_cloned_generator_near_the_expert(demos):
+    """A cloned SL-GAIL generator drifts from the expert once SAC's updates start with an untrained critic; the
+    behaviour-cloning term (``bc_weight``) holds it there."""
+    errors = {}
+    for weight in (0.0, 1.0):
+        model = SLGAIL("MlpLstmPolicy", make_vec_env("Pendulum-v1", n_envs=1, seed=1), demonstrations=demos, seed=1,
+                       buffer_size=5000, learning_starts=200, bc_weight=weight,
+                       policy_kwargs=dict(net_arch=[64, 64], lstm_hidden_size=32))
+        model.learn(1200, callback=BehaviorCloningCallback(epochs=100, learning_rate=3e-3, verbose=0))
+        errors[weight] = _demo_error(model, demos)
+    assert errors[1.0] < 0.5 * errors[0.0], errors

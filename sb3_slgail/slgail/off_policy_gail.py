@@ -20,7 +20,9 @@ except ModuleNotFoundError as exc:  # pip cannot install imitation 1.0.1 with it
         "(README, 'Install as a library')", name="imitation"
     ) from exc
 
+from sb3_slgail.common.recurrent_types import LSTMStates
 from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
+from sb3_slgail.recurrent_sac.policies import LstmActor
 from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch
 
 __all__ = ["AdversarialImitationMixin", "DEFAULT_REWARD_NET_KWARGS"]
@@ -67,6 +69,7 @@ class AdversarialImitationMixin:
         gradient_penalty: float = 0.0,
         reward_form: str = "logit",
         env_reward_weight: float = 0.0,
+        bc_weight: float = 0.0,
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
@@ -80,6 +83,9 @@ class AdversarialImitationMixin:
         if not (weight_ok and np.isfinite(env_reward_weight) and env_reward_weight >= 0):
             raise ValueError(f"env_reward_weight must be a finite number >= 0 (0: the discriminator's reward alone), "
                              f"got {env_reward_weight!r}")
+        bc_ok = isinstance(bc_weight, (int, float)) and not isinstance(bc_weight, bool)
+        if not (bc_ok and np.isfinite(bc_weight) and bc_weight >= 0):
+            raise ValueError(f"bc_weight must be a finite number >= 0 (0: no behaviour-cloning term), got {bc_weight!r}")
         if reward_net is not None and not isinstance(reward_net, RewardNet):
             raise ValueError(f"reward_net must be an imitation RewardNet instance, got {type(reward_net).__name__}")
         if reward_net is not None:
@@ -97,6 +103,8 @@ class AdversarialImitationMixin:
         self.gradient_penalty = float(gradient_penalty)
         self.reward_form = reward_form
         self.env_reward_weight = float(env_reward_weight)
+        self.bc_weight = float(bc_weight)
+        self._bc_expert: dict[str, np.ndarray] | None = None
         self._gen_steps_since_disc = 0
         self._disc_stats: dict[str, list[float]] = defaultdict(list)
         super().__init__(policy, env, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
@@ -133,6 +141,9 @@ class AdversarialImitationMixin:
         scaled = self.policy.scale_action(np.clip(flat["acts"], low, high))
         flat["acts"] = scaled.reshape(len(scaled), -1).astype(np.float32)  # (N, action_dim), as SB3's buffers store them
         self.adversarial.expert = flat
+        lengths = np.array([len(t.acts) for t in trajectories])
+        self._bc_expert = {"obs": flat["obs"], "acts": flat["acts"], "starts": np.cumsum(lengths) - lengths,
+                           "lengths": lengths}
 
     def _spaces_holder(self) -> Any:
         class _Spaces:
@@ -218,9 +229,64 @@ class AdversarialImitationMixin:
         for key, values in self._disc_stats.items():
             self.logger.record(key, float(np.mean(values)))
 
+    # ---------------------------------------------------------------- the behaviour-cloning term
+    def _actor_regularization(self, q_scale: th.Tensor) -> th.Tensor | float:
+        """``bc_weight · q_scale · BC`` added to the generator's actor loss (0 with the default ``bc_weight``).
+
+        BC is the mean squared error between the actor's squashed mean action and the expert's on a batch of
+        demonstrations (:meth:`_bc_loss`); scaling it by the batch's mean ``|Q|`` makes the weight independent of
+        the reward's scale, as TD3+BC's normalisation (Fujimoto & Gu 2021: their α = 2.5 is ``bc_weight`` 0.4).
+        GAIL with a BC term: Jena et al. 2020, "Augmenting GAIL with BC for sample efficient imitation learning".
+        """
+        if not self.bc_weight:
+            return 0.0
+        bc_loss = self._bc_loss()
+        self._disc_stats["train/bc_loss"].append(bc_loss.item())
+        return self.bc_weight * q_scale * bc_loss
+
+    def _bc_loss(self) -> th.Tensor:
+        """Behaviour-cloning error of the actor on ``batch_size`` demonstration steps.
+
+        A feed-forward actor reads single transitions; the LSTM actor reads ``batch_size // sequence_length``
+        windows of ``sequence_length`` steps of one demonstration episode each, its state warmed from the zero
+        state on up to ``sequence_length`` steps before the window (from the episode's start when it is
+        nearer): the actor's training windows' burn-in.
+        """
+        if self._bc_expert is None:
+            self._load_expert()
+        expert = self._bc_expert
+        assert expert is not None
+        rng = self.adversarial.rng
+        as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
+        normalize = self._normalize_expert_obs
+        if not isinstance(self.actor, LstmActor):
+            rows = rng.integers(0, len(expert["acts"]), size=self.batch_size)
+            mean, _, _ = self.actor.get_action_dist_params(as_t(normalize(expert["obs"][rows])))
+            return ((th.tanh(mean) - as_t(expert["acts"][rows])) ** 2).mean()
+        length = int(min(self.sequence_length, expert["lengths"].max()))
+        usable = expert["lengths"] >= length
+        # window starts t (flat index) with the window inside its episode, uniform over all of them
+        counts = np.where(usable, expert["lengths"] - length + 1, 0)
+        n_windows = max(1, self.batch_size // self.sequence_length)
+        picks = rng.integers(0, counts.sum(), size=n_windows)
+        episode = np.searchsorted(np.cumsum(counts), picks, side="right")
+        offset = picks - (np.cumsum(counts) - counts)[episode]
+        starts = expert["starts"][episode] + offset
+        burn = np.minimum(offset, length)
+        steps = np.arange(length)
+        window = expert["obs"][starts[:, None] + steps]
+        prefix = expert["obs"][np.clip(starts[:, None] - burn[:, None] + steps, 0, None)]  # first burn[i] rows valid
+        shape = window.shape
+        window = normalize(window.reshape(-1, *shape[2:])).reshape(shape)
+        prefix = normalize(prefix.reshape(-1, *shape[2:])).reshape(shape)
+        zeros = LSTMStates.zeros(self.actor.n_lstm_layers, n_windows, self.actor.lstm_hidden_size, self.device)
+        states = self.actor.warm_up(as_t(prefix), th.as_tensor(burn, device=self.device), zeros)
+        mean, _, _ = self.actor.get_action_dist_params(as_t(window), states)
+        return ((th.tanh(mean) - as_t(expert["acts"][starts[:, None] + steps])) ** 2).mean()
+
     # ---------------------------------------------------------------- persistence
     def _excluded_save_params(self) -> list[str]:
-        excluded = super()._excluded_save_params() + ["adversarial", "_disc_stats", "reward_net"]  # type: ignore[misc]
+        excluded = super()._excluded_save_params() + ["adversarial", "_disc_stats", "reward_net", "_bc_expert"]  # type: ignore[misc]
         if not isinstance(self.demonstrations, str):
             excluded.append("demonstrations")  # trajectories in memory are not copied into the zip
         return excluded

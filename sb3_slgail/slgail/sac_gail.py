@@ -33,6 +33,9 @@ class SACGAIL(AdversarialImitationMixin, SACBase):
     :param reward_form: ``"logit"`` (log D − log(1−D), default), ``"gail"`` (−log(1−D)) or ``"log_d"`` (log D)
     :param env_reward_weight: weight w of the env's reward in the hybrid reward ``r_D + w · r_env``
         (Zhu et al. 2018); 0 (default): the discriminator's reward alone, GAIL proper
+    :param bc_weight: weight λ of a behaviour-cloning term in the generator's actor loss,
+        ``λ · mean|Q| · MSE(tanh μ(s_E), a_E)`` on demonstration steps (scaled by the batch's Q as TD3+BC;
+        Jena et al. 2020); 0 (default): none, GAIL proper
     :param kwargs: every other argument of :class:`~sb3_slgail.common.sac_base.SACBase` (SB3's SAC's,
         plus ``qf_learning_rate`` and ``ent_coef_learning_rate``)
     """

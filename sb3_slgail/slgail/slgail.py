@@ -34,5 +34,8 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param reward_form: ``"logit"`` (default), ``"gail"`` or ``"log_d"``
     :param env_reward_weight: weight w of the env's reward in the hybrid reward ``r_D + w · r_env``
         (Zhu et al. 2018); 0 (default): the discriminator's reward alone, GAIL proper
+    :param bc_weight: weight λ of a behaviour-cloning term in the generator's actor loss,
+        ``λ · mean|Q| · MSE(tanh μ(s_E), a_E)`` on demonstration steps (scaled by the batch's Q as TD3+BC;
+        Jena et al. 2020); 0 (default): none, GAIL proper
     :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
     """
