@@ -79,6 +79,15 @@ slgail:
     bc_weight: 0.4
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
+  # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
+  # pushed towards maximum entropy while its critic is untrained
+  negdist_qflr_bcreg_ent:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    ent_coef: 'auto_0.01'
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
 
 sac_gail:
   # --demonstrations: as slgail's
