@@ -79,6 +79,13 @@ slgail:
     bc_weight: 0.4
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
+  # a behaviour-cloning term six times as strong (2.5, TD3+BC's α = 0.4): the cloning dominates the actor's loss
+  negdist_qflr_bcreg25:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 2.5
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
   # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
   # pushed towards maximum entropy while its critic is untrained
   negdist_qflr_bcreg_ent:
