@@ -32,7 +32,7 @@ from sb3_slgail.common.recurrent_types import LSTMStates
 from sb3_slgail.demonstrations import load_demonstrations
 from sb3_slgail.recurrent_sac.policies import LstmActor
 
-__all__ = ["BehaviorCloningResult", "clone_behavior"]
+__all__ = ["BehaviorCloningResult", "clone_behavior", "cloning_error"]
 
 
 @dataclasses.dataclass
@@ -111,8 +111,8 @@ def clone_behavior(
         return vec_normalize.normalize_obs(obs).astype(np.float32) if normalizes else obs
 
     low, high = model.action_space.low, model.action_space.high
-    episodes = [(observations(t), np.clip(model.policy.scale_action(np.clip(np.asarray(t.acts), low, high)), -1, 1)
-                 .astype(np.float32)) for t in trajectories]
+    episodes = [(observations(t), model.policy.scale_action(np.clip(np.asarray(t.acts), low, high)).astype(np.float32))
+                for t in trajectories]
 
     rng = np.random.default_rng(model.seed if seed is None else seed)
     order = rng.permutation(len(episodes))
@@ -160,6 +160,17 @@ def clone_behavior(
                                  time.perf_counter() - started)
 
 
+def cloning_error(actor: Any, obs: th.Tensor, actions: th.Tensor, lstm_states: LSTMStates | None = None) -> th.Tensor:
+    """Squared error per step (the last axis averaged) between the actor's squashed mean action ``tanh μ`` and
+    ``actions`` (rescaled to [-1, 1]): transitions ``(n, ...)`` for a feed-forward actor, sequences ``(n, T, ...)``
+    from ``lstm_states`` for an :class:`~sb3_slgail.recurrent_sac.policies.LstmActor`."""
+    if lstm_states is None:
+        mean, _, _ = actor.get_action_dist_params(obs)
+    else:
+        mean, _, _ = actor.get_action_dist_params(obs, lstm_states)
+    return ((th.tanh(mean) - actions) ** 2).mean(dim=-1)
+
+
 def _stack(episodes: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([o for o, _ in episodes]), np.concatenate([a for _, a in episodes])
 
@@ -188,17 +199,15 @@ def _episode_batches(episodes: Sequence[tuple[np.ndarray, np.ndarray]], batch_si
 
 def _transition_loss(actor: Any, batch: tuple) -> tuple[th.Tensor, int]:
     obs, acts, _ = batch
-    mean, _, _ = actor.get_action_dist_params(th.as_tensor(obs, device=actor.device))
-    return ((th.tanh(mean) - th.as_tensor(acts, device=actor.device)) ** 2).mean(), len(obs)
+    device = actor.device
+    return cloning_error(actor, th.as_tensor(obs, device=device), th.as_tensor(acts, device=device)).mean(), len(obs)
 
 
 def _sequence_loss(actor: LstmActor, batch: tuple) -> tuple[th.Tensor, int]:
     obs, acts, mask = batch
     device = actor.device
     states = LSTMStates.zeros(actor.n_lstm_layers, len(obs), actor.lstm_hidden_size, device)
-    mean, _, _ = actor.get_action_dist_params(th.as_tensor(obs, device=device), states)
-    weights = th.as_tensor(mask, device=device)
-    squared = ((th.tanh(mean) - th.as_tensor(acts, device=device)) ** 2).mean(dim=-1)
+    squared = cloning_error(actor, th.as_tensor(obs, device=device), th.as_tensor(acts, device=device), states)
     n = int(mask.sum())
-    return (squared * weights).sum() / n, n
+    return (squared * th.as_tensor(mask, device=device)).sum() / n, n
 

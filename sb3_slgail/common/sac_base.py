@@ -350,11 +350,11 @@ class SACBase(SAC):
 
         with frozen(self._critic_parameters()):
             min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
-        actor_loss = (ent_coef * log_prob - min_q_pi).mean() + self._actor_regularization(min_q_pi.detach().abs().mean())
+        actor_loss = (ent_coef * log_prob - min_q_pi).mean() + self._actor_regularization(min_q_pi)
         records["actor_loss"] = self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
         return records
 
-    def _actor_regularization(self, q_scale: th.Tensor) -> th.Tensor | float:
-        """A term added to the actor's loss (none here; GAIL's behaviour-cloning term). ``q_scale``: the batch's
-        mean ``|min_k Q_k(s, π(s))|``, detached."""
+    def _actor_regularization(self, q_values: th.Tensor, mask: Optional[th.Tensor] = None) -> th.Tensor | float:
+        """A term added to the actor's loss (none here; GAIL's behaviour-cloning term). ``q_values``: the batch's
+        ``min_k Q_k(s, π(s))``; ``mask``: its valid steps (sequence batches)."""
         return 0.0

@@ -405,7 +405,7 @@ class RecurrentSAC(SACBase):
         with frozen(self._critic_parameters()):
             min_q_pi = self.critic(batch.observations, actions_pi, critic_states).min(dim=-1).values
         actor_loss = masked_mean(ent_coef * log_prob - min_q_pi, batch.mask)
-        actor_loss = actor_loss + self._actor_regularization(masked_mean(min_q_pi.detach().abs(), batch.mask))
+        actor_loss = actor_loss + self._actor_regularization(min_q_pi, batch.mask)
         return self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
 
     def learn(

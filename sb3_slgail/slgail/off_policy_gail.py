@@ -20,15 +20,24 @@ except ModuleNotFoundError as exc:  # pip cannot install imitation 1.0.1 with it
         "(README, 'Install as a library')", name="imitation"
     ) from exc
 
+from sb3_slgail.behavior_cloning import cloning_error
 from sb3_slgail.common.recurrent_types import LSTMStates
 from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
 from sb3_slgail.recurrent_sac.policies import LstmActor
+from sb3_slgail.recurrent_sac.recurrent_sac import masked_mean
 from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch
 
 __all__ = ["AdversarialImitationMixin", "DEFAULT_REWARD_NET_KWARGS"]
 
 DEFAULT_REWARD_NET_KWARGS: dict[str, Any] = {"hid_sizes": (256,)}
 """The paper's discriminator: one fully connected hidden layer, then the output (§3.3)."""
+
+
+def _check_weight(name: str, value: Any, zero_means: str) -> None:
+    """A loss or reward weight must be a finite number >= 0 (not a bool)."""
+    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not (is_number and np.isfinite(value) and value >= 0):
+        raise ValueError(f"{name} must be a finite number >= 0 (0: {zero_means}), got {value!r}")
 
 
 class AdversarialImitationMixin:
@@ -79,13 +88,8 @@ class AdversarialImitationMixin:
             raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
         if disc_train_freq < 1:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
-        weight_ok = isinstance(env_reward_weight, (int, float)) and not isinstance(env_reward_weight, bool)
-        if not (weight_ok and np.isfinite(env_reward_weight) and env_reward_weight >= 0):
-            raise ValueError(f"env_reward_weight must be a finite number >= 0 (0: the discriminator's reward alone), "
-                             f"got {env_reward_weight!r}")
-        bc_ok = isinstance(bc_weight, (int, float)) and not isinstance(bc_weight, bool)
-        if not (bc_ok and np.isfinite(bc_weight) and bc_weight >= 0):
-            raise ValueError(f"bc_weight must be a finite number >= 0 (0: no behaviour-cloning term), got {bc_weight!r}")
+        _check_weight("env_reward_weight", env_reward_weight, "the discriminator's reward alone")
+        _check_weight("bc_weight", bc_weight, "no behaviour-cloning term")
         if reward_net is not None and not isinstance(reward_net, RewardNet):
             raise ValueError(f"reward_net must be an imitation RewardNet instance, got {type(reward_net).__name__}")
         if reward_net is not None:
@@ -104,7 +108,7 @@ class AdversarialImitationMixin:
         self.reward_form = reward_form
         self.env_reward_weight = float(env_reward_weight)
         self.bc_weight = float(bc_weight)
-        self._bc_expert: dict[str, np.ndarray] | None = None
+        self._bc_expert: dict[str, np.ndarray] | None = None  # the demonstration episodes' starts and lengths
         self._gen_steps_since_disc = 0
         self._disc_stats: dict[str, list[float]] = defaultdict(list)
         super().__init__(policy, env, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
@@ -142,8 +146,7 @@ class AdversarialImitationMixin:
         flat["acts"] = scaled.reshape(len(scaled), -1).astype(np.float32)  # (N, action_dim), as SB3's buffers store them
         self.adversarial.expert = flat
         lengths = np.array([len(t.acts) for t in trajectories])
-        self._bc_expert = {"obs": flat["obs"], "acts": flat["acts"], "starts": np.cumsum(lengths) - lengths,
-                           "lengths": lengths}
+        self._bc_expert = {"starts": np.cumsum(lengths) - lengths, "lengths": lengths}
 
     def _spaces_holder(self) -> Any:
         class _Spaces:
@@ -230,8 +233,9 @@ class AdversarialImitationMixin:
             self.logger.record(key, float(np.mean(values)))
 
     # ---------------------------------------------------------------- the behaviour-cloning term
-    def _actor_regularization(self, q_scale: th.Tensor) -> th.Tensor | float:
-        """``bc_weight · q_scale · BC`` added to the generator's actor loss (0 with the default ``bc_weight``).
+    def _actor_regularization(self, q_values: th.Tensor, mask: th.Tensor | None = None) -> th.Tensor | float:
+        """``bc_weight · mean|Q| · BC`` added to the generator's actor loss (0 with the default ``bc_weight``);
+        ``q_values``: the actor's ``min_k Q_k(s, π(s))`` on the batch (``mask``: its valid steps).
 
         BC is the mean squared error between the actor's squashed mean action and the expert's on a batch of
         demonstrations (:meth:`_bc_loss`); scaling it by the batch's mean ``|Q|`` makes the weight independent of
@@ -240,6 +244,8 @@ class AdversarialImitationMixin:
         """
         if not self.bc_weight:
             return 0.0
+        q_magnitude = q_values.detach().abs()
+        q_scale = q_magnitude.mean() if mask is None else masked_mean(q_magnitude, mask)
         bc_loss = self._bc_loss()
         self._disc_stats["train/bc_loss"].append(bc_loss.item())
         return self.bc_weight * q_scale * bc_loss
@@ -254,24 +260,24 @@ class AdversarialImitationMixin:
         """
         if self._bc_expert is None:
             self._load_expert()
-        expert = self._bc_expert
-        assert expert is not None
+        assert self._bc_expert is not None and self.adversarial.expert is not None
+        episodes, expert = self._bc_expert, self.adversarial.expert
         rng = self.adversarial.rng
         as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
         normalize = self._normalize_expert_obs
         if not isinstance(self.actor, LstmActor):
             rows = rng.integers(0, len(expert["acts"]), size=self.batch_size)
-            mean, _, _ = self.actor.get_action_dist_params(as_t(normalize(expert["obs"][rows])))
-            return ((th.tanh(mean) - as_t(expert["acts"][rows])) ** 2).mean()
-        length = int(min(self.sequence_length, expert["lengths"].max()))
-        usable = expert["lengths"] >= length
+            return cloning_error(self.actor, as_t(normalize(expert["obs"][rows])), as_t(expert["acts"][rows])).mean()
+        lengths = episodes["lengths"]
+        length = int(min(self.sequence_length, lengths.max()))
         # window starts t (flat index) with the window inside its episode, uniform over all of them
-        counts = np.where(usable, expert["lengths"] - length + 1, 0)
+        counts = np.where(lengths >= length, lengths - length + 1, 0)
+        ends = np.cumsum(counts)
         n_windows = max(1, self.batch_size // self.sequence_length)
-        picks = rng.integers(0, counts.sum(), size=n_windows)
-        episode = np.searchsorted(np.cumsum(counts), picks, side="right")
-        offset = picks - (np.cumsum(counts) - counts)[episode]
-        starts = expert["starts"][episode] + offset
+        picks = rng.integers(0, ends[-1], size=n_windows)
+        episode = np.searchsorted(ends, picks, side="right")
+        offset = picks - (ends - counts)[episode]
+        starts = episodes["starts"][episode] + offset
         burn = np.minimum(offset, length)
         steps = np.arange(length)
         window = expert["obs"][starts[:, None] + steps]
@@ -281,8 +287,7 @@ class AdversarialImitationMixin:
         prefix = normalize(prefix.reshape(-1, *shape[2:])).reshape(shape)
         zeros = LSTMStates.zeros(self.actor.n_lstm_layers, n_windows, self.actor.lstm_hidden_size, self.device)
         states = self.actor.warm_up(as_t(prefix), th.as_tensor(burn, device=self.device), zeros)
-        mean, _, _ = self.actor.get_action_dist_params(as_t(window), states)
-        return ((th.tanh(mean) - as_t(expert["acts"][starts[:, None] + steps])) ** 2).mean()
+        return cloning_error(self.actor, as_t(window), as_t(expert["acts"][starts[:, None] + steps]), states).mean()
 
     # ---------------------------------------------------------------- persistence
     def _excluded_save_params(self) -> list[str]:
