@@ -86,6 +86,15 @@ slgail:
     bc_weight: 2.5
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
+  # the BC term 0.4 and the critic (and discriminator) trained alone on the clone's episodes for its first 10000
+  # gradient steps before the actor and the entropy coefficient move
+  negdist_qflr_bcreg_warm:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100}
   # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
   # pushed towards maximum entropy while its critic is untrained
   negdist_qflr_bcreg_ent:

@@ -778,6 +778,8 @@ BAD_ARGUMENTS = [
     (dict(learning_starts=-1), "learning_starts must be >= 0, got -1"),
     (dict(gradient_steps=0), "gradient_steps must be >= 1 or -1 (as many as env steps), got 0"),
     (dict(batch_size=0), "batch_size must be >= 1, got 0"),
+    (dict(critic_warmup_steps=-1), "critic_warmup_steps must be >= 0, got -1"),
+    (dict(critic_warmup_steps=2.5), "critic_warmup_steps must be an integer >= 0, got 2.5"),
 ]
 
 

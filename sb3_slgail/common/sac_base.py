@@ -69,7 +69,7 @@ def prefer_fused_adam(optimizer: th.optim.Optimizer) -> None:
 
 def check_off_policy_arguments(
     buffer_size: Any = 1, learning_starts: Any = 0, batch_size: Any = 1, tau: Any = 1.0, gamma: Any = 0.99,
-    gradient_steps: Any = 1,
+    gradient_steps: Any = 1, critic_warmup_steps: Any = 0,
 ) -> None:
     """Refuse values SB3's off-policy algorithms would take silently (a 0 or negative ``buffer_size``
     becomes one slot, ``gradient_steps=0`` never trains, ...), in one line naming the argument.
@@ -77,8 +77,9 @@ def check_off_policy_arguments(
     ``gradient_steps=-1`` (as many gradient steps as env steps) is SB3's and stays legal; ``train_freq`` is
     SB3's to check.
 
-    :raises ValueError: ``buffer_size`` or ``batch_size`` below 1, ``learning_starts`` below 0, ``gamma``
-        outside [0, 1], ``tau`` outside (0, 1], ``gradient_steps`` 0 or below -1 (or any of them not a number)
+    :raises ValueError: ``buffer_size`` or ``batch_size`` below 1, ``learning_starts`` or ``critic_warmup_steps``
+        below 0, ``gamma`` outside [0, 1], ``tau`` outside (0, 1], ``gradient_steps`` 0 or below -1 (or any of them
+        not a number)
     """
     checks = [
         ("buffer_size", buffer_size, int, lambda v: v >= 1, ">= 1"),
@@ -87,6 +88,7 @@ def check_off_policy_arguments(
         ("gamma", gamma, float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]"),
         ("tau", tau, float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
         ("gradient_steps", gradient_steps, int, lambda v: v >= 1 or v == -1, ">= 1 or -1 (as many as env steps)"),
+        ("critic_warmup_steps", critic_warmup_steps, int, lambda v: v >= 0, ">= 0"),
     ]
     for name, value, kind, valid, rule in checks:
         number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
@@ -105,7 +107,10 @@ class SACBase(SAC):
 
     Each gradient step of :meth:`train` is: :meth:`_sample_replay` (the batch; GAIL relabels its rewards
     here) → :meth:`_gradient_step` (temperature, critic, actor) → Polyak update of the target critics
-    every ``target_update_interval`` steps. For a flat batch of transitions (SB3's ``ReplayBuffer``)::
+    every ``target_update_interval`` steps. The first ``critic_warmup_steps`` gradient steps update the critic
+    only (the actor and α are held): a pretrained actor, e.g. by behaviour cloning
+    (:func:`sb3_slgail.behavior_cloning.clone_behavior`), is then first evaluated by the critic instead of being
+    moved by an untrained one (critic pre-training of offline-to-online RL). For a flat batch of transitions (SB3's ``ReplayBuffer``)::
 
         α loss      −log α · mean(log π(a|s) + H̄)
         critic      ½ Σ_k mean (Q_k(s, a) − y)²,  y = r + γ (1 − d)(min_k Q'_k(s', a') − α log π(a'|s')),  a' ~ π(·|s')
@@ -137,6 +142,8 @@ class SACBase(SAC):
     :param gamma: The discount factor
     :param train_freq: Update the model every ``train_freq`` steps, or a tuple like ``(2, "episode")``
     :param gradient_steps: How many gradient steps to do after each rollout (-1: as many as env steps)
+    :param critic_warmup_steps: How many gradient steps, from the first, train the critic only (the actor and the
+        entropy coefficient stay as they are; 0: none)
     :param action_noise: Action noise added to the squashed actions (None by default)
     :param replay_buffer_class: Replay buffer class (``None``: SB3's choice for the observation space)
     :param replay_buffer_kwargs: Keyword arguments of the replay buffer
@@ -172,6 +179,7 @@ class SACBase(SAC):
         gamma: float = 0.99,
         train_freq: Union[int, Tuple[int, str]] = 1,
         gradient_steps: int = 1,
+        critic_warmup_steps: int = 0,
         action_noise: Optional[ActionNoise] = None,
         replay_buffer_class: Optional[Type[ReplayBuffer]] = None,
         replay_buffer_kwargs: Optional[Dict[str, Any]] = None,
@@ -190,7 +198,7 @@ class SACBase(SAC):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
-        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps)
+        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps, critic_warmup_steps)
         super().__init__(
             policy,
             env,
@@ -222,6 +230,7 @@ class SACBase(SAC):
         )
         self.qf_learning_rate = qf_learning_rate
         self.ent_coef_learning_rate = ent_coef_learning_rate
+        self.critic_warmup_steps = int(critic_warmup_steps)
         if _init_setup_model:
             self._setup_model()
 
@@ -309,12 +318,16 @@ class SACBase(SAC):
             if gradient_step % self.target_update_interval == 0:
                 polyak_update(list(self.critic.parameters()), list(self.critic_target.parameters()), self.tau)
                 polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+            self._n_updates += 1
 
-        self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         for key, values in records.items():
             if values:
                 self.logger.record(f"train/{key}", np.mean(values))
+
+    def _actor_learns(self) -> bool:
+        """Whether this gradient step updates the actor and α: not during the first ``critic_warmup_steps``."""
+        return self._n_updates >= self.critic_warmup_steps
 
     def _critic_parameters(self) -> List[th.nn.Parameter]:
         """What the critic's optimizer trains (not a features extractor shared with the actor)."""
@@ -328,12 +341,14 @@ class SACBase(SAC):
         log_prob = log_prob.reshape(-1, 1)
         records: Dict[str, float] = {}
 
+        actor_learns = self._actor_learns()
         if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
             ent_coef = th.exp(self.log_ent_coef.detach())
             self._check_finite("entropy coefficient", ent_coef)
-            ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
             records["ent_coef"] = ent_coef.item()
-            records["ent_coef_loss"] = self._optimizer_step(self.ent_coef_optimizer, ent_coef_loss, "entropy coefficient loss")
+            if actor_learns:
+                ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
+                records["ent_coef_loss"] = self._optimizer_step(self.ent_coef_optimizer, ent_coef_loss, "entropy coefficient loss")
         else:
             ent_coef = self.ent_coef_tensor
             records["ent_coef"] = ent_coef.item()
@@ -348,6 +363,8 @@ class SACBase(SAC):
         critic_loss = 0.5 * sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values)
         records["critic_loss"] = self._optimizer_step(self.critic.optimizer, critic_loss, "critic loss")  # type: ignore[arg-type]
 
+        if not actor_learns:
+            return records
         with frozen(self._critic_parameters()):
             min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
         actor_loss = (ent_coef * log_prob - min_q_pi).mean() + self._actor_regularization(min_q_pi)

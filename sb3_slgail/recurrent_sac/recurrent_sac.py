@@ -115,6 +115,8 @@ class RecurrentSAC(SACBase):
     :param gamma: The discount factor
     :param train_freq: Update the model every ``train_freq`` steps, or a tuple like ``(2, "episode")``
     :param gradient_steps: How many gradient steps to do after each rollout (-1: as many as env steps)
+    :param critic_warmup_steps: How many gradient steps, from the first, train the critic only (the actor and the
+        entropy coefficient stay as they are; 0: none)
     :param action_noise: Action noise added to the squashed actions (None by default)
     :param replay_buffer_class: A subclass of ``SequenceReplayBuffer`` (``None``: ``SequenceReplayBuffer``, or
         ``DictSequenceReplayBuffer`` for a ``Dict`` observation space)
@@ -165,6 +167,7 @@ class RecurrentSAC(SACBase):
         gamma: float = 0.99,
         train_freq: Union[int, Tuple[int, str]] = 1,
         gradient_steps: int = 1,
+        critic_warmup_steps: int = 0,
         action_noise: Optional[ActionNoise] = None,
         replay_buffer_class: Optional[Type[SequenceReplayBuffer]] = None,
         replay_buffer_kwargs: Optional[Dict[str, Any]] = None,
@@ -190,7 +193,7 @@ class RecurrentSAC(SACBase):
             raise ValueError("RecurrentSAC does not support use_sde=True: gSDE's noise is a function of the features of "
                              "one observation, the LSTM actor's depend on the history")
         replay_buffer_kwargs = dict(replay_buffer_kwargs or {})
-        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps)
+        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps, critic_warmup_steps)
         self._check_sequence_arguments(
             buffer_size, batch_size, sequence_length, burn_in, hidden_state_init, replay_buffer_class,
             replay_buffer_kwargs,
@@ -211,6 +214,7 @@ class RecurrentSAC(SACBase):
             gamma=gamma,
             train_freq=train_freq,
             gradient_steps=gradient_steps,
+            critic_warmup_steps=critic_warmup_steps,
             action_noise=action_noise,
             replay_buffer_class=replay_buffer_class,
             replay_buffer_kwargs=replay_buffer_kwargs,
@@ -335,9 +339,10 @@ class RecurrentSAC(SACBase):
             batch, history, actions_pi[:, 1:].detach(), log_prob[:, 1:].detach(), ent_coef, states.critic_target
         )
         records["critic_loss"] = self._update_critic(batch, target_q_values, states.critic)
-        records["actor_loss"] = self._update_actor(
-            batch, actions_pi[:, :-1], log_prob[:, :-1], ent_coef, states.critic
-        )
+        if self._actor_learns():
+            records["actor_loss"] = self._update_actor(
+                batch, actions_pi[:, :-1], log_prob[:, :-1], ent_coef, states.critic
+            )
         return records
 
     def _window_states(self, batch: SequenceReplayBufferSamples) -> WindowStates:
@@ -358,15 +363,17 @@ class RecurrentSAC(SACBase):
         )
 
     def _update_ent_coef(self, log_prob: th.Tensor, mask: th.Tensor, records: Dict[str, float]) -> th.Tensor:
-        """One step on the temperature loss ``−log α · mean_t (log π + H̄)``; returns α (detached)."""
+        """One step on the temperature loss ``−log α · mean_t (log π + H̄)`` (none while the critic warms up);
+        returns α (detached)."""
         if self.ent_coef_optimizer is None or self.log_ent_coef is None:
             records["ent_coef"] = self.ent_coef_tensor.item()
             return self.ent_coef_tensor
         ent_coef = th.exp(self.log_ent_coef.detach())
         self._check_finite("entropy coefficient", ent_coef)
-        ent_coef_loss = -(self.log_ent_coef * masked_mean(log_prob + self.target_entropy, mask)).sum()
         records["ent_coef"] = ent_coef.item()
-        records["ent_coef_loss"] = self._optimizer_step(self.ent_coef_optimizer, ent_coef_loss, "entropy coefficient loss")
+        if self._actor_learns():
+            ent_coef_loss = -(self.log_ent_coef * masked_mean(log_prob + self.target_entropy, mask)).sum()
+            records["ent_coef_loss"] = self._optimizer_step(self.ent_coef_optimizer, ent_coef_loss, "entropy coefficient loss")
         return ent_coef
 
     def _target_q_values(

@@ -37,5 +37,5 @@ class SACGAIL(AdversarialImitationMixin, SACBase):
         ``λ · mean|Q| · MSE(tanh μ(s_E), a_E)`` on demonstration steps (scaled by the batch's Q as TD3+BC;
         Jena et al. 2020); 0 (default): none, GAIL proper
     :param kwargs: every other argument of :class:`~sb3_slgail.common.sac_base.SACBase` (SB3's SAC's,
-        plus ``qf_learning_rate`` and ``ent_coef_learning_rate``)
+        plus ``qf_learning_rate``, ``ent_coef_learning_rate`` and ``critic_warmup_steps``)
     """
