@@ -3,10 +3,14 @@
 :func:`clone_behavior` fits the actor of a SAC, RecurrentSAC, SACGAIL or SLGAIL model to an expert's
 demonstrations (Pomerleau 1991; the pre-training that Ho & Ermon 2016 and imitation's GAIL examples use
 to start the generator near the expert): the squashed mean action ``tanh(μ(s))`` regresses on the
-expert's action rescaled to [-1, 1] (mean squared error; the log-std head is left to SAC's entropy
-tuning). A recurrent actor (:class:`~sb3_slgail.recurrent_sac.policies.LstmActor`) reads every
-demonstration episode whole, from the zero state an episode starts from, as it runs; a feed-forward
-actor reads shuffled transitions. A share of the episodes is held out and its loss reported.
+expert's action rescaled to [-1, 1] (mean squared error). Then the log-std head is set to the
+maximum-likelihood constant given that mean: zero weights, and per action dimension the bias
+``log σ_d``, ``σ_d² = mean_t (atanh(a_t,d) − μ_t,d)²`` over the training steps (the Gaussian likelihood of
+the expert's pre-squash action). The cloned policy's exploration noise is then its own cloning error, not a
+freshly initialised head's σ ≈ 1, which would make the first rollouts of RL or GAIL after the warm start
+mostly noise; SAC makes it state-dependent again as it trains. A recurrent actor
+(:class:`~sb3_slgail.recurrent_sac.policies.LstmActor`) reads every demonstration episode whole, from the
+zero state an episode starts from, as it runs; a feed-forward actor reads shuffled transitions. A share of the episodes is held out and its loss reported.
 
 With ``VecNormalize`` observation statistics on the model's env, the statistics are first updated with
 the demonstrations' observations (the expert's episodes cover the task distribution the model will
@@ -27,6 +31,7 @@ from typing import Any, Sequence
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN
 
 from sb3_slgail.common.recurrent_types import LSTMStates
 from sb3_slgail.demonstrations import load_demonstrations
@@ -44,6 +49,8 @@ class BehaviorCloningResult:
     :param n_train_episodes: episodes trained on
     :param n_validation_episodes: episodes held out
     :param seconds: wall time
+    :param action_std: the σ per action dimension the log-std head was set to (pre-squash), or ``None`` when
+        it was left as it was
     """
 
     train_loss: list[float]
@@ -51,6 +58,12 @@ class BehaviorCloningResult:
     n_train_episodes: int
     n_validation_episodes: int
     seconds: float
+    action_std: list[float] | None = None
+
+
+#: expert actions are clipped to ±ATANH_CLIP before ``atanh`` in the log-std fit (a saturated action, ±1, has an
+#: infinite pre-squash value)
+ATANH_CLIP = 0.995
 
 
 def clone_behavior(
@@ -62,6 +75,7 @@ def clone_behavior(
     validation_share: float = 0.1,
     update_normalization: bool = True,
     seed: int | None = None,
+    fit_log_std: bool = True,
 ) -> BehaviorCloningResult:
     """Fit ``model.actor`` to the demonstrations by behaviour cloning (see the module docstring).
 
@@ -77,6 +91,8 @@ def clone_behavior(
     :param update_normalization: update the model env's ``VecNormalize`` observation statistics with the
         demonstrations' observations before cloning (no effect without them)
     :param seed: seed of the episode split and the batch order (default: the model's seed)
+    :param fit_log_std: set the log-std head to the cloning error's maximum-likelihood constant after the mean
+        (``False``: leave it as it is; a gSDE actor's noise, not a log-std head, is always left as it is)
     :raises ValueError: a model without a SAC actor, non-Box spaces, bad arguments
     :raises DemonstrationError: demonstrations that do not fit the model's spaces, are corrupt or empty
     """
@@ -95,6 +111,8 @@ def clone_behavior(
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     if not (isinstance(validation_share, (int, float)) and 0.0 <= validation_share < 1.0):
         raise ValueError(f"validation_share must be in [0, 1), got {validation_share!r}")
+    if not isinstance(fit_log_std, (bool, np.bool_)):
+        raise ValueError(f"fit_log_std must be True or False, got {fit_log_std!r}")
 
     started = time.perf_counter()
     trajectories = load_demonstrations(demonstrations, model, transpose_images=True)
@@ -138,6 +156,7 @@ def clone_behavior(
     actor.set_training_mode(True)
     train_losses: list[float] = []
     validation_losses: list[float] = []
+    action_std: list[float] | None = None
     try:
         for _ in range(int(epochs)):
             total, weight = 0.0, 0
@@ -154,10 +173,12 @@ def clone_behavior(
                 with th.no_grad():
                     parts = [loss_of(actor, batch) for batch in batches(validation, batch_size, None)]
                 validation_losses.append(sum(l.item() * n for l, n in parts) / sum(n for _, n in parts))
+        if fit_log_std and isinstance(getattr(actor, "log_std", None), th.nn.Linear):
+            action_std = _set_log_std(actor, batches(train, batch_size, None))
     finally:
         actor.set_training_mode(was_training)
     return BehaviorCloningResult(train_losses, validation_losses, len(order) - n_validation, n_validation,
-                                 time.perf_counter() - started)
+                                 time.perf_counter() - started, action_std)
 
 
 def cloning_error(actor: Any, obs: th.Tensor, actions: th.Tensor, lstm_states: LSTMStates | None = None) -> th.Tensor:
@@ -169,6 +190,31 @@ def cloning_error(actor: Any, obs: th.Tensor, actions: th.Tensor, lstm_states: L
     else:
         mean, _, _ = actor.get_action_dist_params(obs, lstm_states)
     return ((th.tanh(mean) - actions) ** 2).mean(dim=-1)
+
+
+def _set_log_std(actor: Any, batches: Any) -> list[float]:
+    """Zero the log-std head's weights and set its bias to ``log σ_d``, the root mean square pre-squash residual
+    ``atanh(a) − μ`` per action dimension over ``batches`` (padding excluded); returns σ."""
+    device = actor.device
+    total, count = None, 0.0
+    with th.no_grad():
+        for obs, acts, mask in batches:
+            obs_t, acts_t = th.as_tensor(obs, device=device), th.as_tensor(acts, device=device)
+            if mask is None:
+                mean, _, _ = actor.get_action_dist_params(obs_t)
+                weights = th.ones(mean.shape[:-1], device=device)
+            else:
+                states = LSTMStates.zeros(actor.n_lstm_layers, len(obs), actor.lstm_hidden_size, device)
+                mean, _, _ = actor.get_action_dist_params(obs_t, states)
+                weights = th.as_tensor(mask, device=device)
+            squared = (th.atanh(acts_t.clamp(-ATANH_CLIP, ATANH_CLIP)) - mean) ** 2
+            part = (squared * weights.unsqueeze(-1)).reshape(-1, squared.shape[-1]).sum(dim=0)
+            total = part if total is None else total + part
+            count += float(weights.sum())
+        log_std = th.clamp(0.5 * th.log(total / count), LOG_STD_MIN, LOG_STD_MAX)
+        actor.log_std.weight.zero_()
+        actor.log_std.bias.copy_(log_std)
+    return th.exp(log_std).tolist()
 
 
 def _stack(episodes: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:

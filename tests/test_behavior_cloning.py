@@ -79,7 +79,8 @@ def test_recurrent_batches_of_unequal_episodes_ignore_the_padding(demos):
 def test_bad_arguments_and_demonstrations_are_named(demos):
     model = _recurrent()
     for kwargs, word in [(dict(epochs=0), "epochs"), (dict(epochs=True), "epochs"), (dict(batch_size=0), "batch_size"),
-                         (dict(learning_rate=float("nan")), "learning_rate"), (dict(validation_share=1.0), "validation_share")]:
+                         (dict(learning_rate=float("nan")), "learning_rate"), (dict(validation_share=1.0), "validation_share"),
+                         (dict(fit_log_std=1), "fit_log_std"), (dict(fit_log_std="yes"), "fit_log_std")]:
         with pytest.raises(ValueError, match=word):
             clone_behavior(model, demos, **kwargs)
     with pytest.raises(ValueError, match="SAC-family"):
@@ -91,6 +92,60 @@ def test_bad_arguments_and_demonstrations_are_named(demos):
                       terminal=True)]
     with pytest.raises(DemonstrationError, match="NaN"):
         clone_behavior(model, nan)
+
+
+def _dist_on_demos(model, demos):
+    """The actor's pre-squash mean and std on every demonstration step, and the expert's pre-squash action."""
+    means, stds, targets = [], [], []
+    for t in demos:
+        obs = th.as_tensor(np.asarray(t.obs[:-1], dtype=np.float32))
+        with th.no_grad():
+            if isinstance(model, RecurrentSAC):
+                mean, log_std, _ = model.actor.get_action_dist_params(obs[None], model.policy.initial_state(1).actor)
+                mean, log_std = mean[0], log_std[0]
+            else:
+                mean, log_std, _ = model.actor.get_action_dist_params(obs)
+        means.append(mean.numpy()), stds.append(log_std.exp().numpy())
+        targets.append(np.arctanh(np.clip(model.policy.scale_action(t.acts), -0.995, 0.995)))
+    return np.concatenate(means), np.concatenate(stds), np.concatenate(targets)
+
+
+def _smooth_demos(n_episodes=10, n_steps=100):
+    """Episodes of a smooth expert (an action that is a smooth function of the observation), which clones well."""
+    rng = np.random.default_rng(0)
+    episodes = []
+    for _ in range(n_episodes):
+        obs = rng.uniform([-1.0, -1.0, -8.0], [1.0, 1.0, 8.0], size=(n_steps + 1, 3)).astype(np.float32)
+        acts = (1.5 * np.tanh(obs[:-1, :1] + 0.1 * obs[:-1, 2:])).astype(np.float32)
+        episodes.append(Trajectory(obs=obs, acts=acts, infos=None, terminal=True))
+    return episodes
+
+
+@pytest.mark.parametrize("kind", ["recurrent", "feed-forward"])
+def test_log_std_head_is_fitted_to_the_cloning_error_and_the_mean_is_untouched(kind):
+    demos = _smooth_demos()
+    def build():
+        if kind == "recurrent":
+            return _recurrent()
+        return SACBase("MlpPolicy", make_vec_env("Pendulum-v1", n_envs=1, seed=1), seed=1, buffer_size=1000,
+                       policy_kwargs=dict(net_arch=[64, 64]))
+
+    plain, fitted = build(), build()
+    head_before = th.cat([p.detach().flatten().clone() for p in fitted.actor.log_std.parameters()])
+    none = clone_behavior(plain, demos, epochs=30, learning_rate=3e-3, validation_share=0.0, fit_log_std=False)
+    result = clone_behavior(fitted, demos, epochs=30, learning_rate=3e-3, validation_share=0.0)
+    assert none.action_std is None and len(result.action_std) == 1
+    assert result.train_loss == none.train_loss  # the mean's fit is the same, step for step
+    mean_plain, std_plain, _ = _dist_on_demos(plain, demos)
+    mean, std, target = _dist_on_demos(fitted, demos)
+    np.testing.assert_array_equal(mean, mean_plain)
+    assert not th.equal(head_before, th.cat([p.detach().flatten() for p in fitted.actor.log_std.parameters()]))
+    residual = float(np.sqrt(np.mean((target - mean) ** 2)))
+    assert np.median(std_plain) > 0.5
+    # the untouched head's σ is about 1; the fitted one is the cloning error's RMS, the same in every state
+    assert residual < 0.2
+    np.testing.assert_allclose(std, residual, rtol=1e-4)
+    np.testing.assert_allclose(result.action_std, [residual], rtol=1e-4)
 
 
 def test_callback_clones_a_fresh_training_and_leaves_a_resumed_one(demos):

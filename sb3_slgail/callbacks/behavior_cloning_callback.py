@@ -31,6 +31,7 @@ class BehaviorCloningCallback(BaseCallback):
     :param validation_share: share of the episodes held out to report a validation loss
     :param update_normalization: update the env's ``VecNormalize`` observation statistics with the
         demonstrations first
+    :param fit_log_std: set the log-std head to the cloning error's maximum-likelihood constant (``False``: leave it)
     :param verbose: 1: print the final losses
     """
 
@@ -42,13 +43,15 @@ class BehaviorCloningCallback(BaseCallback):
         learning_rate: float = 1e-3,
         validation_share: float = 0.1,
         update_normalization: bool = True,
+        fit_log_std: bool = True,
         verbose: int = 1,
     ):
         super().__init__(verbose)
         self.demonstrations = demonstrations
         self.clone_kwargs: dict[str, Any] = dict(epochs=epochs, batch_size=batch_size, learning_rate=learning_rate,
                                                  validation_share=validation_share,
-                                                 update_normalization=update_normalization)
+                                                 update_normalization=update_normalization,
+                                                 fit_log_std=fit_log_std)
         self.result: BehaviorCloningResult | None = None
 
     def _on_training_start(self) -> None:
@@ -66,6 +69,8 @@ class BehaviorCloningCallback(BaseCallback):
         self.logger.record("pretrain/bc_train_loss", self.result.train_loss[-1])
         if self.result.validation_loss:
             self.logger.record("pretrain/bc_validation_loss", self.result.validation_loss[-1])
+        if self.result.action_std is not None:
+            self.logger.record("pretrain/bc_action_std", float(sum(self.result.action_std) / len(self.result.action_std)))
         self.logger.record("pretrain/bc_seconds", self.result.seconds)
         if self.verbose >= 1:
             held = f", held-out {self.result.validation_loss[-1]:.5f}" if self.result.validation_loss else ""
