@@ -37,5 +37,6 @@ PhantomOmniTracking-v0:
   callback:
   - sb3_slgail.callbacks.BehaviorCloningCallback:
       epochs: 100
+      fit_log_std: false
   - slgail_paper.protocol_callback.ProtocolEvalCallback:
       eval_freq: 10000
