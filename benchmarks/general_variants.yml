@@ -70,7 +70,7 @@ slgail:
     base: general
     qf_learning_rate: !!float 3e-4
     callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false}
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
   # the same warm start, and a behaviour-cloning term in the generator's actor loss (bc_weight 0.4: TD3+BC's α = 2.5)
   # that keeps it near the expert while critic and discriminator learn
   negdist_qflr_bcreg:
@@ -78,14 +78,14 @@ slgail:
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false}
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
   # a behaviour-cloning term six times as strong (2.5, TD3+BC's α = 0.4): the cloning dominates the actor's loss
   negdist_qflr_bcreg25:
     base: general
     qf_learning_rate: !!float 3e-4
     bc_weight: 2.5
     callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false}
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
   # the BC term 0.4 and the critic (and discriminator) trained alone on the clone's episodes for its first 10000
   # gradient steps before the actor and the entropy coefficient move
   negdist_qflr_bcreg_warm:
@@ -94,16 +94,24 @@ slgail:
     bc_weight: 0.4
     critic_warmup_steps: 10000
     callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false}
-  # the same with the clone's log-std head set to its cloning error (BehaviorCloningCallback's default) instead of
-  # the fresh head's sigma ~ 1: the warm-up and the first rollouts explore with the clone's own noise
-  negdist_qflr_bcreg_warm_std:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
+  # the warm start as BehaviorCloningCallback does it by default: the clone's log-std head set to its cloning error
+  # and the VecNormalize statistics frozen after the cloning (left running, SL-GAIL's first 10k steps rescale the
+  # clone's inputs: the unchanged clone then meets the target in 10 cells of 66, not 64); BC term 0.4, critic warm-up
+  negdist_qflr_bcreg_warm_frozen:
     base: general
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     critic_warmup_steps: 10000
     callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true}
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the same without the BC term: SL-GAIL proper from the held clone
+  negdist_qflr_bc_warm_frozen:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
   # pushed towards maximum entropy while its critic is untrained
   negdist_qflr_bcreg_ent:
@@ -112,7 +120,7 @@ slgail:
     bc_weight: 0.4
     ent_coef: 'auto_0.01'
     callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false}
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
 
 sac_gail:
   # --demonstrations: as slgail's

@@ -14,8 +14,10 @@ zero state an episode starts from, as it runs; a feed-forward actor reads shuffl
 
 With ``VecNormalize`` observation statistics on the model's env, the statistics are first updated with
 the demonstrations' observations (the expert's episodes cover the task distribution the model will
-train on) and the actor learns on the observations normalised by them, so the cloned actor reads what
-it will read in training.
+train on) and the actor learns on the observations normalised by them; then they are frozen
+(``training = False``), so the cloned actor goes on reading its inputs as it learnt them. Left running, the
+statistics would take in the first rollouts of RL or GAIL (SB3's uniform random actions before
+``learning_starts``, far from the expert's states) and rescale the clone's inputs under it.
 
 :class:`~sb3_slgail.callbacks.BehaviorCloningCallback` runs it at the start of a fresh training (rl-zoo:
 ``callback:`` in the hyperparameters).
@@ -76,6 +78,7 @@ def clone_behavior(
     update_normalization: bool = True,
     seed: int | None = None,
     fit_log_std: bool = True,
+    freeze_normalization: bool = True,
 ) -> BehaviorCloningResult:
     """Fit ``model.actor`` to the demonstrations by behaviour cloning (see the module docstring).
 
@@ -93,6 +96,9 @@ def clone_behavior(
     :param seed: seed of the episode split and the batch order (default: the model's seed)
     :param fit_log_std: set the log-std head to the cloning error's maximum-likelihood constant after the mean
         (``False``: leave it as it is; a gSDE actor's noise, not a log-std head, is always left as it is)
+    :param freeze_normalization: stop the env's ``VecNormalize`` from updating its statistics afterwards
+        (``training = False``, saved with them, so a resumed run keeps them too; ``False``: they go on updating
+        with the model's rollouts; no effect without them)
     :raises ValueError: a model without a SAC actor, non-Box spaces, bad arguments
     :raises DemonstrationError: demonstrations that do not fit the model's spaces, are corrupt or empty
     """
@@ -111,8 +117,9 @@ def clone_behavior(
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     if not (isinstance(validation_share, (int, float)) and 0.0 <= validation_share < 1.0):
         raise ValueError(f"validation_share must be in [0, 1), got {validation_share!r}")
-    if not isinstance(fit_log_std, (bool, np.bool_)):
-        raise ValueError(f"fit_log_std must be True or False, got {fit_log_std!r}")
+    for name, flag in (("fit_log_std", fit_log_std), ("freeze_normalization", freeze_normalization)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise ValueError(f"{name} must be True or False, got {flag!r}")
 
     started = time.perf_counter()
     trajectories = load_demonstrations(demonstrations, model, transpose_images=True)
@@ -177,6 +184,8 @@ def clone_behavior(
             action_std = _set_log_std(actor, batches(train, batch_size, None))
     finally:
         actor.set_training_mode(was_training)
+    if vec_normalize is not None and freeze_normalization:
+        vec_normalize.training = False
     return BehaviorCloningResult(train_losses, validation_losses, len(order) - n_validation, n_validation,
                                  time.perf_counter() - started, action_std)
 

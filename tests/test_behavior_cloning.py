@@ -68,6 +68,26 @@ def test_normalisation_statistics_take_the_demonstrations_observations(demos):
     np.testing.assert_allclose(env2.obs_rms.mean, 0.0)
 
 
+def test_the_statistics_are_frozen_after_cloning_and_stay_frozen_in_training(demos, tmp_path):
+    env = VecNormalize(make_vec_env("Pendulum-v1", n_envs=1, seed=1), norm_obs=True, norm_reward=False)
+    model = _recurrent(env, learning_starts=20)
+    clone_behavior(model, demos, epochs=1)
+    assert env.training is False
+    mean, var = env.obs_rms.mean.copy(), env.obs_rms.var.copy()
+    model.learn(60)  # SB3's random actions, then SAC: none of it enters the statistics
+    np.testing.assert_array_equal(env.obs_rms.mean, mean)
+    np.testing.assert_array_equal(env.obs_rms.var, var)
+    env.save(tmp_path / "vecnormalize.pkl")  # a resumed run loads them frozen
+    assert VecNormalize.load(tmp_path / "vecnormalize.pkl", make_vec_env("Pendulum-v1", n_envs=1)).training is False
+
+    running = VecNormalize(make_vec_env("Pendulum-v1", n_envs=1, seed=1), norm_obs=True, norm_reward=False)
+    model = _recurrent(running, learning_starts=20)
+    clone_behavior(model, demos, epochs=1, freeze_normalization=False)
+    mean = running.obs_rms.mean.copy()
+    model.learn(60)
+    assert running.training is True and not np.array_equal(running.obs_rms.mean, mean)
+
+
 def test_recurrent_batches_of_unequal_episodes_ignore_the_padding(demos):
     short = [Trajectory(obs=t.obs[:51], acts=t.acts[:50], infos=None, terminal=False) for t in demos[:3]]
     model = _recurrent()
@@ -80,7 +100,8 @@ def test_bad_arguments_and_demonstrations_are_named(demos):
     model = _recurrent()
     for kwargs, word in [(dict(epochs=0), "epochs"), (dict(epochs=True), "epochs"), (dict(batch_size=0), "batch_size"),
                          (dict(learning_rate=float("nan")), "learning_rate"), (dict(validation_share=1.0), "validation_share"),
-                         (dict(fit_log_std=1), "fit_log_std"), (dict(fit_log_std="yes"), "fit_log_std")]:
+                         (dict(fit_log_std=1), "fit_log_std"), (dict(fit_log_std="yes"), "fit_log_std"),
+                         (dict(freeze_normalization=None), "freeze_normalization")]:
         with pytest.raises(ValueError, match=word):
             clone_behavior(model, demos, **kwargs)
     with pytest.raises(ValueError, match="SAC-family"):

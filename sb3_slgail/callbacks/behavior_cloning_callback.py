@@ -32,6 +32,8 @@ class BehaviorCloningCallback(BaseCallback):
     :param update_normalization: update the env's ``VecNormalize`` observation statistics with the
         demonstrations first
     :param fit_log_std: set the log-std head to the cloning error's maximum-likelihood constant (``False``: leave it)
+    :param freeze_normalization: stop the env's ``VecNormalize`` statistics from updating after the cloning
+        (``False``: they go on updating with the rollouts)
     :param verbose: 1: print the final losses
     """
 
@@ -44,6 +46,7 @@ class BehaviorCloningCallback(BaseCallback):
         validation_share: float = 0.1,
         update_normalization: bool = True,
         fit_log_std: bool = True,
+        freeze_normalization: bool = True,
         verbose: int = 1,
     ):
         super().__init__(verbose)
@@ -51,7 +54,7 @@ class BehaviorCloningCallback(BaseCallback):
         self.clone_kwargs: dict[str, Any] = dict(epochs=epochs, batch_size=batch_size, learning_rate=learning_rate,
                                                  validation_share=validation_share,
                                                  update_normalization=update_normalization,
-                                                 fit_log_std=fit_log_std)
+                                                 fit_log_std=fit_log_std, freeze_normalization=freeze_normalization)
         self.result: BehaviorCloningResult | None = None
 
     def _on_training_start(self) -> None:

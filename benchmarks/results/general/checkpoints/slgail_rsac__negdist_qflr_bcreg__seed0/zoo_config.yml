@@ -38,5 +38,6 @@ PhantomOmniTracking-v0:
   - sb3_slgail.callbacks.BehaviorCloningCallback:
       epochs: 100
       fit_log_std: false
+      freeze_normalization: false
   - slgail_paper.protocol_callback.ProtocolEvalCallback:
       eval_freq: 10000
