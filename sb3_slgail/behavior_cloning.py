@@ -10,7 +10,8 @@ the expert's pre-squash action). The cloned policy's exploration noise is then i
 freshly initialised head's σ ≈ 1, which would make the first rollouts of RL or GAIL after the warm start
 mostly noise; SAC makes it state-dependent again as it trains. A recurrent actor
 (:class:`~sb3_slgail.recurrent_sac.policies.LstmActor`) reads every demonstration episode whole, from the
-zero state an episode starts from, as it runs; a feed-forward actor reads shuffled transitions. A share of the episodes is held out and its loss reported.
+zero state an episode starts from, as it runs; a feed-forward actor reads shuffled transitions. A share
+of the episodes is held out and its loss reported.
 
 With ``VecNormalize`` observation statistics on the model's env, the statistics are first updated with
 the demonstrations' observations (the expert's episodes cover the task distribution the model will

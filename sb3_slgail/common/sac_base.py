@@ -110,7 +110,8 @@ class SACBase(SAC):
     every ``target_update_interval`` steps. The first ``critic_warmup_steps`` gradient steps update the critic
     only (the actor and α are held): a pretrained actor, e.g. by behaviour cloning
     (:func:`sb3_slgail.behavior_cloning.clone_behavior`), is then first evaluated by the critic instead of being
-    moved by an untrained one (critic pre-training of offline-to-online RL). For a flat batch of transitions (SB3's ``ReplayBuffer``)::
+    moved by an untrained one (critic pre-training of offline-to-online RL). For a flat batch of transitions
+    (SB3's ``ReplayBuffer``)::
 
         α loss      −log α · mean(log π(a|s) + H̄)
         critic      ½ Σ_k mean (Q_k(s, a) − y)²,  y = r + γ (1 − d)(min_k Q'_k(s', a') − α log π(a'|s')),  a' ~ π(·|s')
