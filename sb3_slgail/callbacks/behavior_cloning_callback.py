@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from typing import Any, Sequence
 
+import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_slgail.behavior_cloning import BehaviorCloningResult, clone_behavior
@@ -73,7 +74,7 @@ class BehaviorCloningCallback(BaseCallback):
         if self.result.validation_loss:
             self.logger.record("pretrain/bc_validation_loss", self.result.validation_loss[-1])
         if self.result.action_std is not None:
-            self.logger.record("pretrain/bc_action_std", float(sum(self.result.action_std) / len(self.result.action_std)))
+            self.logger.record("pretrain/bc_action_std", float(np.mean(self.result.action_std)))
         self.logger.record("pretrain/bc_seconds", self.result.seconds)
         if self.verbose >= 1:
             held = f", held-out {self.result.validation_loss[-1]:.5f}" if self.result.validation_loss else ""

@@ -199,7 +199,9 @@ class SACBase(SAC):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
-        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps, critic_warmup_steps)
+        check_off_policy_arguments(
+            buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps, critic_warmup_steps
+        )
         super().__init__(
             policy,
             env,

@@ -193,7 +193,9 @@ class RecurrentSAC(SACBase):
             raise ValueError("RecurrentSAC does not support use_sde=True: gSDE's noise is a function of the features of "
                              "one observation, the LSTM actor's depend on the history")
         replay_buffer_kwargs = dict(replay_buffer_kwargs or {})
-        check_off_policy_arguments(buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps, critic_warmup_steps)
+        check_off_policy_arguments(
+            buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps, critic_warmup_steps
+        )
         self._check_sequence_arguments(
             buffer_size, batch_size, sequence_length, burn_in, hidden_state_init, replay_buffer_class,
             replay_buffer_kwargs,
