@@ -125,3 +125,11 @@ slgail:
 sac_gail:
   # --demonstrations: as slgail's
   negdist: {base: general}
+  # SAC-GAIL from the held clone, as slgail/negdist_qflr_bcreg_warm_frozen: the MLP actor cloned (log-std fitted,
+  # statistics frozen), BC term 0.4, critic warm-up 10000
+  negdist_bcreg_warm_frozen:
+    base: general
+    bc_weight: 0.4
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
