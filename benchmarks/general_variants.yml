@@ -112,6 +112,23 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # both with the entropy coefficient starting at 0.01 instead of SB3's 1 (the clone's expert ended at 0.03): at 1
+  # the entropy term dominates the soft Q targets and the actor's loss while the clone is fine-tuned
+  negdist_qflr_bcreg_warm_frozen_ent:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    critic_warmup_steps: 10000
+    ent_coef: 'auto_0.01'
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  negdist_qflr_bc_warm_frozen_ent:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    critic_warmup_steps: 10000
+    ent_coef: 'auto_0.01'
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
   # pushed towards maximum entropy while its critic is untrained
   negdist_qflr_bcreg_ent:
