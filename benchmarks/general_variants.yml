@@ -129,6 +129,24 @@ slgail:
     ent_coef: 'auto_0.01'
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the held clone with TD3+BC's term also on the generator's own replay batch (replay_bc_weight): the actor stays
+  # among the actions its critic was trained on, off the demonstrations' states too; 0.4 (TD3+BC's α = 2.5) and 2.5
+  negdist_qflr_rbc_warm_frozen:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    replay_bc_weight: 0.4
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  negdist_qflr_rbc25_warm_frozen:
+    base: general
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
   # pushed towards maximum entropy while its critic is untrained
   negdist_qflr_bcreg_ent:

@@ -138,6 +138,37 @@ def test_bc_term_is_weight_times_q_scale_times_the_cloning_error(demos, algo):
     assert len(model._disc_stats["train/bc_loss"]) == 1
 
 
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_replay_bc_term_clones_the_replay_batchs_own_actions(tmp_path, demos, algo):
+    cls, policy = ALGOS[algo]
+    model = cls(policy, "Pendulum-v1", demonstrations=demos, buffer_size=500, learning_starts=60, replay_bc_weight=0.3,
+                bc_weight=0.5, seed=3, policy_kwargs=dict(net_arch=[16]))
+    model.learn(70)  # ten gradient steps with both terms, each logged by its train call
+    assert {"train/replay_bc_loss", "train/bc_loss"} <= set(model.logger.name_to_value)
+    batch = model._sample_replay(model.batch_size)
+    assert model._replay_batch is batch
+    state = model.adversarial.rng.bit_generator.state
+    term = model._actor_regularization(th.tensor(2.0))
+    model.adversarial.rng.bit_generator.state = state
+    replay = model._replay_bc_loss()
+    th.testing.assert_close(term, 2.0 * (0.5 * model._bc_loss() + 0.3 * replay))
+    assert term.requires_grad
+    # it is the actor's squashed-mean error on exactly that batch's stored actions (padding excluded)
+    if isinstance(model, SLGAIL):
+        states = model._window_states(batch).actor
+        mean, _, _ = model.actor.get_action_dist_params(batch.observations, states)
+        errors = ((th.tanh(mean) - batch.actions) ** 2).mean(dim=-1)
+        expected = (errors * batch.mask).sum() / batch.mask.sum()
+    else:
+        mean, _, _ = model.actor.get_action_dist_params(batch.observations)
+        expected = ((th.tanh(mean) - batch.actions) ** 2).mean()
+    th.testing.assert_close(replay, expected)
+    assert "_replay_batch" in model._excluded_save_params()
+    model.save(tmp_path / "gail.zip")
+    loaded = cls.load(tmp_path / "gail.zip", demonstrations=demos)
+    assert loaded.replay_bc_weight == 0.3 and loaded._replay_batch is None
+
+
 def test_expert_actions_are_put_on_the_generator_scale(demos):
     model = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, buffer_size=100)
     np.testing.assert_allclose(model.adversarial.expert["acts"], flatten_transitions(demos)["acts"] / 2.0, atol=1e-6)
@@ -205,6 +236,8 @@ def test_shaped_reward_net_works(demos):
         ({"bc_weight": -0.1}, ValueError, "bc_weight must be a finite number >= 0"),
         ({"bc_weight": float("inf")}, ValueError, "bc_weight must be a finite number >= 0"),
         ({"bc_weight": True}, ValueError, "bc_weight"),
+        ({"replay_bc_weight": -1.0}, ValueError, "replay_bc_weight must be a finite number >= 0"),
+        ({"replay_bc_weight": float("nan")}, ValueError, "replay_bc_weight must be a finite number >= 0"),
     ],
 )
 @pytest.mark.parametrize("algo", sorted(ALGOS))

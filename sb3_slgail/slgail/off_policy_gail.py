@@ -79,6 +79,7 @@ class AdversarialImitationMixin:
         reward_form: str = "logit",
         env_reward_weight: float = 0.0,
         bc_weight: float = 0.0,
+        replay_bc_weight: float = 0.0,
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
@@ -90,6 +91,7 @@ class AdversarialImitationMixin:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
         _check_weight("env_reward_weight", env_reward_weight, "the discriminator's reward alone")
         _check_weight("bc_weight", bc_weight, "no behaviour-cloning term")
+        _check_weight("replay_bc_weight", replay_bc_weight, "no replay behaviour-cloning term")
         if reward_net is not None and not isinstance(reward_net, RewardNet):
             raise ValueError(f"reward_net must be an imitation RewardNet instance, got {type(reward_net).__name__}")
         if reward_net is not None:
@@ -108,6 +110,8 @@ class AdversarialImitationMixin:
         self.reward_form = reward_form
         self.env_reward_weight = float(env_reward_weight)
         self.bc_weight = float(bc_weight)
+        self.replay_bc_weight = float(replay_bc_weight)
+        self._replay_batch: Any = None  # the batch of the current gradient step (for the replay BC term)
         self._bc_expert: dict[str, np.ndarray] | None = None  # the demonstration episodes' starts and lengths
         self._gen_steps_since_disc = 0
         self._disc_stats: dict[str, list[float]] = defaultdict(list)
@@ -184,7 +188,9 @@ class AdversarialImitationMixin:
         rewards = rewards.reshape(batch.rewards.shape).to(batch.rewards.dtype)
         if self.env_reward_weight:
             rewards = rewards + self.env_reward_weight * batch.rewards
-        return batch._replace(rewards=rewards)
+        batch = batch._replace(rewards=rewards)
+        self._replay_batch = batch if self.replay_bc_weight else None
+        return batch
 
     def _train_discriminator(self, batch: Any) -> th.Tensor | None:
         """``n_disc_updates`` discriminator updates; the rewards of ``batch`` if the first update used it."""
@@ -234,21 +240,42 @@ class AdversarialImitationMixin:
 
     # ---------------------------------------------------------------- the behaviour-cloning term
     def _actor_regularization(self, q_values: th.Tensor, mask: th.Tensor | None = None) -> th.Tensor | float:
-        """``bc_weight · mean|Q| · BC`` added to the generator's actor loss (0 with the default ``bc_weight``);
-        ``q_values``: the actor's ``min_k Q_k(s, π(s))`` on the batch (``mask``: its valid steps).
+        """``mean|Q| · (bc_weight · BC + replay_bc_weight · BC_replay)`` added to the generator's actor loss (0 with
+        the default weights); ``q_values``: the actor's ``min_k Q_k(s, π(s))`` on the batch (``mask``: its valid
+        steps).
 
         BC is the mean squared error between the actor's squashed mean action and the expert's on a batch of
-        demonstrations (:meth:`_bc_loss`); scaling it by the batch's mean ``|Q|`` makes the weight independent of
-        the reward's scale, as TD3+BC's normalisation (Fujimoto & Gu 2021: their α = 2.5 is ``bc_weight`` 0.4).
+        demonstrations (:meth:`_bc_loss`), BC_replay the same against the replay batch's own actions
+        (:meth:`_replay_bc_loss`); scaling by the batch's mean ``|Q|`` makes the weights independent of the
+        reward's scale, as TD3+BC's normalisation (Fujimoto & Gu 2021: their α = 2.5 is a weight of 0.4).
         GAIL with a BC term: Jena et al. 2020, "Augmenting GAIL with BC for sample efficient imitation learning".
         """
-        if not self.bc_weight:
+        if not (self.bc_weight or self.replay_bc_weight):
             return 0.0
         q_magnitude = q_values.detach().abs()
         q_scale = q_magnitude.mean() if mask is None else masked_mean(q_magnitude, mask)
-        bc_loss = self._bc_loss()
-        self._disc_stats["train/bc_loss"].append(bc_loss.item())
-        return self.bc_weight * q_scale * bc_loss
+        term: th.Tensor | float = 0.0
+        if self.bc_weight:
+            bc_loss = self._bc_loss()
+            self._disc_stats["train/bc_loss"].append(bc_loss.item())
+            term = term + self.bc_weight * bc_loss
+        if self.replay_bc_weight:
+            replay_bc_loss = self._replay_bc_loss()
+            self._disc_stats["train/replay_bc_loss"].append(replay_bc_loss.item())
+            term = term + self.replay_bc_weight * replay_bc_loss
+        return q_scale * term
+
+    def _replay_bc_loss(self) -> th.Tensor:
+        """Behaviour-cloning error of the actor on the current replay batch's own actions: TD3+BC's term
+        (Fujimoto & Gu 2021) on the generator's buffer, which keeps the actor among the actions its critic was
+        trained on (windows from their stored or burnt-in states for the LSTM actor, padding excluded)."""
+        batch = self._replay_batch
+        if batch is None:
+            raise RuntimeError("the replay behaviour-cloning term needs the gradient step's batch (_sample_replay)")
+        if not isinstance(self.actor, LstmActor):
+            return cloning_error(self.actor, batch.observations, batch.actions).mean()
+        states = self._window_states(batch).actor
+        return masked_mean(cloning_error(self.actor, batch.observations, batch.actions, states), batch.mask)
 
     def _bc_loss(self) -> th.Tensor:
         """Behaviour-cloning error of the actor on ``batch_size`` demonstration steps.
@@ -291,7 +318,8 @@ class AdversarialImitationMixin:
 
     # ---------------------------------------------------------------- persistence
     def _excluded_save_params(self) -> list[str]:
-        excluded = super()._excluded_save_params() + ["adversarial", "_disc_stats", "reward_net", "_bc_expert"]  # type: ignore[misc]
+        excluded = super()._excluded_save_params() + [  # type: ignore[misc]
+            "adversarial", "_disc_stats", "reward_net", "_bc_expert", "_replay_batch"]
         if not isinstance(self.demonstrations, str):
             excluded.append("demonstrations")  # trajectories in memory are not copied into the zip
         return excluded

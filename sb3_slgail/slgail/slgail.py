@@ -37,5 +37,9 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
     :param bc_weight: weight λ of a behaviour-cloning term in the generator's actor loss,
         ``λ · mean|Q| · MSE(tanh μ(s_E), a_E)`` on demonstration steps (scaled by the batch's Q as TD3+BC;
         Jena et al. 2020); 0 (default): none, GAIL proper
+    :param replay_bc_weight: weight of the same term against the replay batch's own actions,
+        ``λ_R · mean|Q| · MSE(tanh μ(s), a)`` on the generator's batch (TD3+BC's term on the online buffer: the
+        actor stays among the actions its critic was trained on, e.g. while fine-tuning a behaviour-cloned
+        generator); 0 (default): none
     :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
     """
