@@ -168,3 +168,11 @@ sac_gail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and with TD3+BC's term on the replay batch at 2.5 (slgail/negdist_qflr_rbc25_warm_frozen's terms)
+  negdist_rbc25_warm_frozen:
+    base: general
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
