@@ -176,3 +176,13 @@ sac_gail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the same with the clone collecting from the start: learning_starts 1000 instead of 5000 (SB3 acts uniformly at
+  # random before learning_starts: a quarter of the replay BC term's targets at 20k were uniform noise)
+  negdist_rbc25_warm_frozen_ls1k:
+    base: general
+    learning_starts: 1000
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
