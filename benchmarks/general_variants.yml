@@ -55,6 +55,18 @@ recurrent_sac:
   # the general recipe on shorter windows: 64 windows of 4 steps per 256-transition batch instead of 16 of 16
   exp_qflr_seq4: {<<: *exp_qflr, sequence_length: 4}
 
+  # RL fine-tuning of the behaviour-cloned LSTM actor (`--demonstrations`: the clone's): the control for SL-GAIL's
+  # held clone with the env's reward instead of the discriminator's (log-std fitted, statistics frozen, critic
+  # warm-up 10000, the clone collecting from step 1000)
+  neglog_qflr_bc_warm_frozen_ls1k:
+    base: general
+    env_kwargs: {reward: negative_log}
+    qf_learning_rate: !!float 3e-4
+    learning_starts: 1000
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
   negdist: {base: general}

@@ -301,6 +301,35 @@ def test_a_run_is_not_resumed_under_a_changed_variant(recipe, tmp_path):
     sweep.check_same_config(run, {"gamma": 0.5})
 
 
+def test_a_behavior_cloning_warm_start_of_a_non_gail_algorithm_is_given_the_demonstrations(tmp_path):
+    """A GAIL model clones its own demonstrations; SAC's or RecurrentSAC's BehaviorCloningCallback gets the sweep's
+    --demonstrations in its zoo config (the record says which), and the sweep refuses to start without them."""
+    variants = {"recurrent_sac": {"warm": {"callback": [{sweep.BC_CALLBACK: {"epochs": 3}}]},
+                                  "bare": {"callback": [sweep.BC_CALLBACK]},
+                                  "named": {"callback": [{sweep.BC_CALLBACK: {"demonstrations": "mine"}}]},
+                                  "plain": {}}}
+    demos = tmp_path / "demos"
+    demos.mkdir()
+
+    def bc_kwargs(variant, demonstrations):
+        run = sweep.SweepRun("recurrent_sac", variant, 0, tmp_path / "logs")
+        _, settings = sweep.sweep_settings(run, variants, 300, demonstrations)
+        found = [c[sweep.BC_CALLBACK] for c in settings["zoo_config"]["callback"]
+                 if isinstance(c, dict) and sweep.BC_CALLBACK in c]
+        assert settings["params"] == []  # nothing on the command line: RecurrentSAC takes no demonstrations
+        return found, sweep.needs_demonstrations(run, variants)
+
+    assert bc_kwargs("warm", str(demos)) == ([{"epochs": 3, "demonstrations": str(demos)}], True)
+    assert bc_kwargs("bare", str(demos)) == ([{"demonstrations": str(demos)}], True)
+    assert bc_kwargs("named", str(demos)) == ([{"demonstrations": "mine"}], False)
+    assert bc_kwargs("plain", str(demos)) == ([], False)
+    assert bc_kwargs("warm", None) == ([{"epochs": 3}], True)
+    with pytest.raises(ValueError, match="behaviour-cloning warm starts need --demonstrations"):
+        sweep.run_sweep([sweep.SweepRun("recurrent_sac", "warm", 0, tmp_path / "logs")], variants, steps=600,
+                        eval_every=300, results=tmp_path / "results")
+    assert not (tmp_path / "logs").exists()
+
+
 def test_differing_keys_names_nested_keys():
     assert sweep.differing_keys({"a": 1, "b": {"c": 2, "d": 3}}, {"a": 1, "b": {"c": 5}, "e": 0}) == ["b.c", "b.d", "e"]
     assert sweep.differing_keys({"a": [1, 2]}, {"a": [1, 2]}) == []

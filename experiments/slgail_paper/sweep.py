@@ -62,6 +62,10 @@ TRAINING_STARTS = "phantom_omni.wrappers.TrainingStarts"
 
 GAIL_ALGOS = ("sac_gail", "slgail")
 
+BC_CALLBACK = "sb3_slgail.callbacks.BehaviorCloningCallback"
+"""A variant's behaviour-cloning warm start: a GAIL model clones its own demonstrations; any other algorithm's
+callback is given the sweep's ``--demonstrations`` when it names none."""
+
 
 # ----------------------------------------------------------------------------------------------- variants
 
@@ -280,9 +284,10 @@ def run_sweep(runs: Sequence[SweepRun], variants: Mapping[str, Mapping[str, Any]
     """
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
-    if any(run.algo in GAIL_ALGOS for run in runs):
+    if any(needs_demonstrations(run, variants) for run in runs):
         if demonstrations is None or not Path(demonstrations).is_dir():
-            raise ValueError(f"the GAIL algorithms need --demonstrations FOLDER (got {demonstrations!r})")
+            raise ValueError("the GAIL algorithms and behaviour-cloning warm starts need --demonstrations FOLDER "
+                             f"(got {demonstrations!r})")
         demonstrations = str(Path(demonstrations).resolve())
     todo = [sweep_settings(run, variants, eval_every, demonstrations) for run in runs]
     for run, settings in todo:
@@ -368,12 +373,34 @@ def write_record(run: SweepRun, settings: dict[str, Any], steps: int, eval_every
 
 def sweep_settings(run: SweepRun, variants: Mapping[str, Mapping[str, Any]], eval_every: int,
                    demonstrations: Optional[str] = None) -> tuple[SweepRun, dict[str, Any]]:
-    """The run with its ``-params`` completed (the GAIL demonstrations) and its settings record."""
+    """The run with its ``-params`` completed (the GAIL demonstrations) and its settings record (the zoo entry,
+    a behaviour-cloning callback of a non-GAIL algorithm given the demonstrations when it names none)."""
     entry = variant_config(run.algo, run.variant, variants, eval_every, run.env_id)
     params = list(run.params)
     if run.algo in GAIL_ALGOS:
         params.append(f"demonstrations:'{demonstrations}'")
+    elif demonstrations is not None:
+        entry["callback"] = [_with_demonstrations(callback, demonstrations) for callback in entry["callback"]]
     return SweepRun(**{**run.__dict__, "params": params}), {"zoo_config": entry, "params": params}
+
+
+def needs_demonstrations(run: SweepRun, variants: Mapping[str, Mapping[str, Any]]) -> bool:
+    """Whether the run trains on demonstrations the sweep must give: a GAIL algorithm, or a behaviour-cloning
+    callback that names none."""
+    if run.algo in GAIL_ALGOS:
+        return True
+    entry = variant_config(run.algo, run.variant, variants, 1, run.env_id)
+    return any(_with_demonstrations(callback, "") != callback for callback in entry["callback"])
+
+
+def _with_demonstrations(callback: Any, demonstrations: str) -> Any:
+    """``callback`` (a zoo ``callback:`` item) with ``demonstrations`` if it is a behaviour-cloning callback naming
+    none, else as it is."""
+    if isinstance(callback, str) and callback == BC_CALLBACK:
+        return {BC_CALLBACK: {"demonstrations": demonstrations}}
+    if isinstance(callback, dict) and BC_CALLBACK in callback and "demonstrations" not in (callback[BC_CALLBACK] or {}):
+        return {BC_CALLBACK: {**(callback[BC_CALLBACK] or {}), "demonstrations": demonstrations}}
+    return callback
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
