@@ -169,6 +169,19 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and the actor's learning rate 3e-5 instead of 3e-4 (the critic's and α's stay 3e-4): the clone moves ten times
+  # slower than its critic learns
+  negdist_qflr_rbc25_warm_frozen_ls1k_alr:
+    base: general
+    learning_starts: 1000
+    learning_rate: !!float 3e-5
+    qf_learning_rate: !!float 3e-4
+    ent_coef_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
   # pushed towards maximum entropy while its critic is untrained
   negdist_qflr_bcreg_ent:
