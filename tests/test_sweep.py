@@ -105,8 +105,9 @@ def test_the_committed_general_records_still_resolve_from_their_variants(record_
     eval_freq = next(entry["slgail_paper.protocol_callback.ProtocolEvalCallback"]["eval_freq"]
                      for entry in record["settings"]["zoo_config"]["callback"] if isinstance(entry, dict)
                      and "slgail_paper.protocol_callback.ProtocolEvalCallback" in entry)
-    now = sweep.variant_config(algo, record["config"], GENERAL_VARIANTS, eval_freq=eval_freq)
-    assert differing_keys(record["settings"]["zoo_config"], now) == []
+    run = sweep.SweepRun(algo, record["config"], record["seed"], Path("logs"))
+    _, settings = sweep.sweep_settings(run, GENERAL_VARIANTS, eval_freq, record["demonstrations"])
+    assert differing_keys(record["settings"]["zoo_config"], settings["zoo_config"]) == []
 
 
 def test_bad_variants_are_named(tmp_path, recipe, capsys):
