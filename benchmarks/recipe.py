@@ -66,7 +66,8 @@ def main(argv: list[str] | None = None) -> None:
         p.add_argument("--logs", type=Path, default=LOGS)
     for p in (run, collect):
         p.add_argument("--eval-every", type=int, default=10_000, help="protocol evaluation and checkpoint interval (env steps)")
-        p.add_argument("--demonstrations", default=None, help="demonstration folder (GAIL algorithms; a BehaviorCloningCallback naming none)")
+        p.add_argument("--demonstrations", default=None, help="demonstration folder (GAIL algorithms; a "
+                                                         "BehaviorCloningCallback naming none)")
     run.add_argument("--params", nargs="+", default=None, metavar="KEY:VALUE",
                      help="train.py -params overriding the variant's hyperparameters, e.g. gradient_penalty:0 (needs --tag)")
     run.add_argument("--jobs", type=int, default=1)

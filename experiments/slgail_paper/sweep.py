@@ -396,11 +396,12 @@ def needs_demonstrations(run: SweepRun, variants: Mapping[str, Mapping[str, Any]
 def _with_demonstrations(callback: Any, demonstrations: str) -> Any:
     """``callback`` (a zoo ``callback:`` item) with ``demonstrations`` if it is a behaviour-cloning callback naming
     none, else as it is."""
-    if isinstance(callback, str) and callback == BC_CALLBACK:
-        return {BC_CALLBACK: {"demonstrations": demonstrations}}
-    if isinstance(callback, dict) and BC_CALLBACK in callback and "demonstrations" not in (callback[BC_CALLBACK] or {}):
-        return {BC_CALLBACK: {**(callback[BC_CALLBACK] or {}), "demonstrations": demonstrations}}
-    return callback
+    if callback == BC_CALLBACK:  # named without options
+        callback = {BC_CALLBACK: None}
+    if not (isinstance(callback, dict) and BC_CALLBACK in callback):
+        return callback
+    kwargs = callback[BC_CALLBACK] or {}
+    return callback if "demonstrations" in kwargs else {BC_CALLBACK: {**kwargs, "demonstrations": demonstrations}}
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
