@@ -21,9 +21,9 @@ except ModuleNotFoundError as exc:  # pip cannot install imitation 1.0.1 with it
     ) from exc
 
 from sb3_slgail.behavior_cloning import cloning_error
-from sb3_slgail.common.recurrent_types import LSTMStates
+from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates
 from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
-from sb3_slgail.recurrent_sac.policies import LstmActor
+from sb3_slgail.recurrent_sac.policies import LstmActor, LstmCritic
 from sb3_slgail.recurrent_sac.recurrent_sac import masked_mean
 from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch
 
@@ -38,6 +38,13 @@ def _check_weight(name: str, value: Any, zero_means: str) -> None:
     is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if not (is_number and np.isfinite(value) and value >= 0):
         raise ValueError(f"{name} must be a finite number >= 0 (0: {zero_means}), got {value!r}")
+
+
+def _check_fraction(name: str, value: Any) -> None:
+    """A share of a batch must be a number in [0, 1) (not a bool)."""
+    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not (is_number and 0 <= value < 1):
+        raise ValueError(f"{name} must be a number in [0, 1) (0: none), got {value!r}")
 
 
 class AdversarialImitationMixin:
@@ -56,6 +63,16 @@ class AdversarialImitationMixin:
     its generator sample and its forward pass gives the batch's rewards (those of the discriminator
     before that update); a sequence buffer's windows are not reused (the discriminator draws single
     transitions uniformly instead) and are relabelled after the updates.
+
+    With ``expert_batch_fraction`` f > 0, a share f of every generator batch is demonstration steps
+    (RLPD's symmetric sampling, Ball et al. 2023, with f = 0.5; DQfD/DDPGfD's demonstrations in the replay,
+    Hester et al. 2018, Večerík et al. 2017): the critic then learns the value of the expert's actions
+    beside the generator's own, and the actor's gradient is taken on expert states too. These rows get
+    the discriminator's reward like the replay's (plus ``w`` times the demonstrations' recorded rewards
+    with the hybrid reward); the discriminator itself never sees them as generator samples. The LSTM
+    generator gets whole windows of ``sequence_length`` steps of one demonstration episode each,
+    entering them with its state warmed from zeros on up to ``sequence_length`` steps before the window
+    (the replay windows' ``burn_in`` when they start from zeros instead of stored states).
 
     The discriminator and its optimiser are saved with the model; a demonstration *path* is saved
     too and re-read on ``load``, a sequence of trajectories is not (pass ``demonstrations=`` to
@@ -80,6 +97,7 @@ class AdversarialImitationMixin:
         env_reward_weight: float = 0.0,
         bc_weight: float = 0.0,
         replay_bc_weight: float = 0.0,
+        expert_batch_fraction: float = 0.0,
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
@@ -92,6 +110,7 @@ class AdversarialImitationMixin:
         _check_weight("env_reward_weight", env_reward_weight, "the discriminator's reward alone")
         _check_weight("bc_weight", bc_weight, "no behaviour-cloning term")
         _check_weight("replay_bc_weight", replay_bc_weight, "no replay behaviour-cloning term")
+        _check_fraction("expert_batch_fraction", expert_batch_fraction)
         if reward_net is not None and not isinstance(reward_net, RewardNet):
             raise ValueError(f"reward_net must be an imitation RewardNet instance, got {type(reward_net).__name__}")
         if reward_net is not None:
@@ -111,11 +130,14 @@ class AdversarialImitationMixin:
         self.env_reward_weight = float(env_reward_weight)
         self.bc_weight = float(bc_weight)
         self.replay_bc_weight = float(replay_bc_weight)
+        self.expert_batch_fraction = float(expert_batch_fraction)
         self._replay_batch: Any = None  # the batch of the current gradient step (for the replay BC term)
         self._bc_expert: dict[str, np.ndarray] | None = None  # the demonstration episodes' starts and lengths
         self._gen_steps_since_disc = 0
         self._disc_stats: dict[str, list[float]] = defaultdict(list)
         super().__init__(policy, env, _init_setup_model=_init_setup_model, **kwargs)  # type: ignore[call-arg]
+        if _init_setup_model:
+            self._expert_batch_rows(self.batch_size)  # a fraction that leaves no expert or no replay rows fails here
         if _init_setup_model and self.demonstrations is not None:
             self._load_expert()
 
@@ -148,9 +170,19 @@ class AdversarialImitationMixin:
         low, high = self.action_space.low, self.action_space.high
         scaled = self.policy.scale_action(np.clip(flat["acts"], low, high))
         flat["acts"] = scaled.reshape(len(scaled), -1).astype(np.float32)  # (N, action_dim), as SB3's buffers store them
+        if all(getattr(t, "rews", None) is not None for t in trajectories):
+            flat["rews"] = np.concatenate([np.asarray(t.rews, dtype=np.float32) for t in trajectories])
+        elif self.expert_batch_fraction and self.env_reward_weight:
+            raise DemonstrationError(
+                "expert_batch_fraction with env_reward_weight > 0 gives demonstration steps the hybrid reward, which "
+                "needs their recorded env rewards: these demonstrations have none (record them as TrajectoryWithRew)")
         self.adversarial.expert = flat
         lengths = np.array([len(t.acts) for t in trajectories])
         self._bc_expert = {"starts": np.cumsum(lengths) - lengths, "lengths": lengths}
+        if self.expert_batch_fraction and isinstance(self.actor, LstmActor) and lengths.max() < self.sequence_length:
+            raise DemonstrationError(
+                f"expert_batch_fraction takes windows of sequence_length ({self.sequence_length}) steps of one "
+                f"demonstration episode, but the longest episode has {lengths.max()} steps")
 
     def _spaces_holder(self) -> Any:
         class _Spaces:
@@ -178,9 +210,12 @@ class AdversarialImitationMixin:
            batch as its generator sample when it is flat and of that size (:meth:`_as_generator_batch`),
            and then also gives the batch's rewards from its forward pass, before the update;
         3. relabel: the batch's rewards are the discriminator's surrogate reward, plus ``env_reward_weight``
-           times the env's stored reward (with the default weight 0 the env's are dropped).
+           times the env's stored reward (with the default weight 0 the env's are dropped);
+        4. with ``expert_batch_fraction``, append that share of demonstration steps, relabelled the same way
+           (:meth:`_with_expert_rows`); steps 1–3 then work on the rest of ``batch_size``.
         """
-        batch = super()._sample_replay(batch_size)  # type: ignore[misc]
+        n_expert = self._expert_batch_rows(batch_size)
+        batch = super()._sample_replay(batch_size - n_expert)  # type: ignore[misc]
         rewards = self._train_discriminator(batch) if self._disc_update_due() else None
         if rewards is None:
             rewards = self.adversarial.rewards(batch.observations, batch.actions, batch.next_observations, batch.dones)
@@ -189,8 +224,135 @@ class AdversarialImitationMixin:
         if self.env_reward_weight:
             rewards = rewards + self.env_reward_weight * batch.rewards
         batch = batch._replace(rewards=rewards)
+        if n_expert:
+            batch = self._with_expert_rows(batch, n_expert)
         self._replay_batch = batch if self.replay_bc_weight else None
         return batch
+
+    # ---------------------------------------------------------------- demonstrations in the generator's batch
+    def _expert_batch_rows(self, batch_size: int) -> int:
+        """How many of a gradient step's ``batch_size`` transitions are demonstration steps (whole windows for
+        the LSTM generator); 0 without ``expert_batch_fraction``."""
+        if not self.expert_batch_fraction:
+            return 0
+        unit = self.sequence_length if isinstance(self.actor, LstmActor) else 1
+        n_units = batch_size // unit
+        n_expert = int(round(self.expert_batch_fraction * n_units))
+        if not 0 < n_expert < n_units:
+            what = f"{n_units} windows of {unit} steps" if unit > 1 else f"{n_units} transitions"
+            raise ValueError(f"expert_batch_fraction {self.expert_batch_fraction} of a batch of {what} leaves "
+                             f"{n_expert} demonstration and {n_units - n_expert} replay ones: both must be >= 1")
+        return n_expert * unit
+
+    def _with_expert_rows(self, batch: Any, n: int) -> Any:
+        """``batch`` with ``n`` demonstration steps appended (``n // sequence_length`` windows for the LSTM
+        generator), normalised like the replay's and rewarded by the current discriminator."""
+        if self._bc_expert is None:
+            self._load_expert()
+        expert = self.adversarial.expert
+        assert expert is not None
+        if isinstance(self.actor, LstmActor):
+            return self._with_expert_windows(batch, n // self.sequence_length)
+        rows = self.adversarial.rng.integers(0, len(expert["acts"]), size=n)
+        obs, acts, next_obs, dones = self._expert_steps(rows)
+        extra = {"observations": obs, "actions": acts, "next_observations": next_obs,
+                 "dones": dones.reshape(-1, 1), "rewards": self._expert_rewards(rows, obs, acts, next_obs, dones).reshape(-1, 1)}
+        if getattr(batch, "discounts", None) is not None:  # n-step replay: a demonstration row is one step
+            extra["discounts"] = th.full((n, 1), self.gamma, dtype=batch.discounts.dtype, device=self.device)
+        return batch._replace(**{key: th.cat([getattr(batch, key), value.to(getattr(batch, key).dtype)])
+                                 for key, value in extra.items()})
+
+    def _with_expert_windows(self, batch: Any, n_windows: int) -> Any:
+        """The LSTM generator's windows of :meth:`_with_expert_rows`: ``n_windows`` windows of
+        ``sequence_length`` steps inside one demonstration episode each. With stored states the replay
+        windows enter with, a demonstration window enters with the actor's (and a recurrent critic's)
+        state warmed from zeros on up to ``sequence_length`` steps before it; with windows from zeros it
+        gets up to ``burn_in`` of those steps as its burn-in, like the replay's."""
+        starts, burn = self._expert_windows(n_windows, self.sequence_length)
+        rows = starts[:, None] + np.arange(self.sequence_length)
+        obs, acts, next_obs, dones = self._expert_steps(rows)
+        rewards = self._expert_rewards(rows, obs, acts, next_obs, dones)
+        burn_in = batch.burn_in_observations.shape[1]
+        if batch.hidden_states is None:
+            lengths = np.minimum(burn, burn_in)
+            burn_in_obs = self._expert_prefix(starts, lengths, burn_in)
+            hidden_states = None
+        else:
+            lengths = np.zeros(n_windows, dtype=np.int64)
+            burn_in_obs = th.zeros((n_windows, burn_in, *obs.shape[2:]), device=self.device)
+            hidden_states = self._warmed_expert_states(starts, burn, batch.hidden_states.shape[1])
+        parts = {
+            "observations": obs, "actions": acts, "next_observations": next_obs, "dones": dones, "rewards": rewards,
+            "mask": th.ones_like(dones), "burn_in_observations": burn_in_obs,
+            "burn_in_lengths": th.as_tensor(lengths, device=self.device), "hidden_states": hidden_states,
+        }
+        return batch._replace(**{key: None if value is None else th.cat([getattr(batch, key), value.to(getattr(batch, key).dtype)])
+                                 for key, value in parts.items()})
+
+    def _warmed_expert_states(self, starts: np.ndarray, burn: np.ndarray, k: int) -> th.Tensor:
+        """Packed states ``(n, k, n_layers, hidden)`` after the ``burn[i]`` demonstration steps before ``starts[i]``."""
+        length = max(1, int(burn.max()))
+        prefix = self._expert_prefix(starts, burn, length)
+        lengths = th.as_tensor(burn, device=self.device)
+        seeds = self.policy.initial_state(len(starts))
+        actor = self.actor.warm_up(prefix, lengths, seeds.actor)
+        critic = None
+        if k == 4:
+            if seeds.critic is None or not isinstance(self.critic, LstmCritic):
+                raise ValueError("the replay buffer stores critic states, but the policy's critic is not recurrent")
+            critic = self.critic.warm_up(prefix, lengths, seeds.critic)
+        return RecurrentStates(actor, critic).pack()
+
+    def _expert_windows(self, n_windows: int, length: int) -> tuple[np.ndarray, np.ndarray]:
+        """Flat start rows of ``n_windows`` windows of ``length`` steps, each inside one demonstration episode
+        (uniform over all such windows), and how many steps of its episode precede each, capped at ``length``."""
+        assert self._bc_expert is not None
+        lengths, episode_starts = self._bc_expert["lengths"], self._bc_expert["starts"]
+        counts = np.where(lengths >= length, lengths - length + 1, 0)
+        ends = np.cumsum(counts)
+        if ends[-1] == 0:
+            raise DemonstrationError(f"no demonstration episode has {length} steps (sequence_length): the longest has {lengths.max()}")
+        picks = self.adversarial.rng.integers(0, ends[-1], size=n_windows)
+        episode = np.searchsorted(ends, picks, side="right")
+        offset = picks - (ends - counts)[episode]
+        return episode_starts[episode] + offset, np.minimum(offset, length)
+
+    def _expert_prefix(self, starts: np.ndarray, lengths: np.ndarray, width: int) -> th.Tensor:
+        """``(n, width, *obs_shape)``: the ``lengths[i]`` normalised demonstration observations just before
+        ``starts[i]``, left-aligned, zeros after them."""
+        assert self.adversarial.expert is not None
+        obs = self.adversarial.expert["obs"]
+        steps = np.arange(width)
+        rows = np.clip(starts[:, None] - lengths[:, None] + steps, 0, None)
+        valid = steps < lengths[:, None]
+        prefix = self._normalize_expert_obs(obs[rows].reshape(-1, *obs.shape[1:])).reshape(*rows.shape, *obs.shape[1:])
+        prefix = prefix * valid.reshape(*valid.shape, *([1] * (obs.ndim - 1)))
+        return th.as_tensor(np.asarray(prefix, dtype=np.float32), device=self.device)
+
+    def _expert_steps(self, rows: np.ndarray) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
+        """Normalised observations, scaled actions, next observations and terminal flags of demonstration rows
+        (any index shape)."""
+        expert = self.adversarial.expert
+        assert expert is not None
+        as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
+        shape = expert["obs"].shape[1:]
+        normalize = lambda o: self._normalize_expert_obs(o.reshape(-1, *shape)).reshape(o.shape)  # noqa: E731
+        return (as_t(normalize(expert["obs"][rows])), as_t(expert["acts"][rows]),
+                as_t(normalize(expert["next_obs"][rows])), as_t(expert["dones"][rows]))
+
+    def _expert_rewards(self, rows: np.ndarray, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor,
+                        dones: th.Tensor) -> th.Tensor:
+        """The reward the replay's rows get, for demonstration rows: the discriminator's, plus ``w`` times the
+        recorded env reward (scaled as the replay's when VecNormalize normalises rewards)."""
+        rewards = self.adversarial.rewards(obs, acts, next_obs, dones)
+        self._check_finite("discriminator reward", rewards)
+        if self.env_reward_weight:
+            env_rewards = self.adversarial.expert["rews"][rows]  # type: ignore[index]
+            vec_normalize = getattr(self, "_vec_normalize_env", None)
+            if vec_normalize is not None:
+                env_rewards = vec_normalize.normalize_reward(env_rewards)
+            rewards = rewards + self.env_reward_weight * th.as_tensor(np.asarray(env_rewards, dtype=np.float32), device=self.device)
+        return rewards
 
     def _train_discriminator(self, batch: Any) -> th.Tensor | None:
         """``n_disc_updates`` discriminator updates; the rewards of ``batch`` if the first update used it."""
@@ -288,33 +450,17 @@ class AdversarialImitationMixin:
         if self._bc_expert is None:
             self._load_expert()
         assert self._bc_expert is not None and self.adversarial.expert is not None
-        episodes, expert = self._bc_expert, self.adversarial.expert
-        rng = self.adversarial.rng
-        as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
-        normalize = self._normalize_expert_obs
         if not isinstance(self.actor, LstmActor):
-            rows = rng.integers(0, len(expert["acts"]), size=self.batch_size)
-            return cloning_error(self.actor, as_t(normalize(expert["obs"][rows])), as_t(expert["acts"][rows])).mean()
-        lengths = episodes["lengths"]
-        length = int(min(self.sequence_length, lengths.max()))
-        # window starts t (flat index) with the window inside its episode, uniform over all of them
-        counts = np.where(lengths >= length, lengths - length + 1, 0)
-        ends = np.cumsum(counts)
+            rows = self.adversarial.rng.integers(0, len(self.adversarial.expert["acts"]), size=self.batch_size)
+            obs, acts, _, _ = self._expert_steps(rows)
+            return cloning_error(self.actor, obs, acts).mean()
+        length = int(min(self.sequence_length, self._bc_expert["lengths"].max()))
         n_windows = max(1, self.batch_size // self.sequence_length)
-        picks = rng.integers(0, ends[-1], size=n_windows)
-        episode = np.searchsorted(ends, picks, side="right")
-        offset = picks - (ends - counts)[episode]
-        starts = episodes["starts"][episode] + offset
-        burn = np.minimum(offset, length)
-        steps = np.arange(length)
-        window = expert["obs"][starts[:, None] + steps]
-        prefix = expert["obs"][np.clip(starts[:, None] - burn[:, None] + steps, 0, None)]  # first burn[i] rows valid
-        shape = window.shape
-        window = normalize(window.reshape(-1, *shape[2:])).reshape(shape)
-        prefix = normalize(prefix.reshape(-1, *shape[2:])).reshape(shape)
+        starts, burn = self._expert_windows(n_windows, length)
+        obs, acts, _, _ = self._expert_steps(starts[:, None] + np.arange(length))
         zeros = LSTMStates.zeros(self.actor.n_lstm_layers, n_windows, self.actor.lstm_hidden_size, self.device)
-        states = self.actor.warm_up(as_t(prefix), th.as_tensor(burn, device=self.device), zeros)
-        return cloning_error(self.actor, as_t(window), as_t(expert["acts"][starts[:, None] + steps]), states).mean()
+        states = self.actor.warm_up(self._expert_prefix(starts, burn, length), th.as_tensor(burn, device=self.device), zeros)
+        return cloning_error(self.actor, obs, acts, states).mean()
 
     # ---------------------------------------------------------------- persistence
     def _excluded_save_params(self) -> list[str]:

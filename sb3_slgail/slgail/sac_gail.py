@@ -40,6 +40,9 @@ class SACGAIL(AdversarialImitationMixin, SACBase):
         ``λ_R · mean|Q| · MSE(tanh μ(s), a)`` on the generator's batch (TD3+BC's term on the online buffer: the
         actor stays among the actions its critic was trained on, e.g. while fine-tuning a behaviour-cloned
         generator); 0 (default): none
+    :param expert_batch_fraction: share f in [0, 1) of every generator batch drawn from the demonstrations
+        (RLPD's symmetric sampling, Ball et al. 2023: f = 0.5), rewarded by the discriminator like the
+        replay rows (plus ``w`` times their recorded rewards with the hybrid reward); 0 (default): the replay only
     :param kwargs: every other argument of :class:`~sb3_slgail.common.sac_base.SACBase` (SB3's SAC's,
         plus ``qf_learning_rate``, ``ent_coef_learning_rate`` and ``critic_warmup_steps``)
     """

@@ -41,5 +41,9 @@ class SLGAIL(AdversarialImitationMixin, RecurrentSAC):
         ``λ_R · mean|Q| · MSE(tanh μ(s), a)`` on the generator's batch (TD3+BC's term on the online buffer: the
         actor stays among the actions its critic was trained on, e.g. while fine-tuning a behaviour-cloned
         generator); 0 (default): none
+    :param expert_batch_fraction: share f in [0, 1) of every generator batch drawn from the demonstrations
+        (RLPD's symmetric sampling, Ball et al. 2023: f = 0.5): whole windows of ``sequence_length`` steps of one
+        demonstration episode, entered with the actor's state warmed on up to ``sequence_length`` steps before
+        them, rewarded by the discriminator like the replay rows (plus ``w`` times their recorded rewards with the hybrid reward); 0 (default): the replay only
     :param kwargs: every other argument of :class:`~sb3_slgail.RecurrentSAC`
     """

@@ -1,0 +1,193 @@
+"""``expert_batch_fraction``: demonstration steps in the generator's batch (RLPD's symmetric sampling)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from imitation.data.types import Trajectory, TrajectoryWithRew
+
+from sb3_slgail.common.recurrent_types import RecurrentStates
+from sb3_slgail.demonstrations import DemonstrationError
+from sb3_slgail.slgail import SACGAIL, SLGAIL
+
+ALGOS = {"SACGAIL": (SACGAIL, "MlpPolicy"), "SLGAIL": (SLGAIL, "MlpLstmPolicy")}
+
+
+@pytest.fixture(scope="module")
+def demos():
+    """Pendulum-shaped demonstrations whose every observation is distinct, so a batch row names its source row."""
+    rng = np.random.default_rng(0)
+    low, high = np.array([-1, -1, -8]), np.array([1, 1, 8])
+    return [TrajectoryWithRew(obs=rng.uniform(low, high, (41, 3)).astype(np.float32),
+                              acts=rng.uniform(-2, 2, (40, 1)).astype(np.float32), infos=None, terminal=i == 0,
+                              rews=rng.normal(size=40).astype(np.float32)) for i in range(3)]
+
+
+def _model(algo, demos, **kwargs):
+    cls, policy = ALGOS[algo]
+    settings = dict(demonstrations=demos, buffer_size=1000, learning_starts=50, batch_size=64, seed=0,
+                    policy_kwargs=dict(net_arch=[16]), expert_batch_fraction=0.5)
+    if cls is SLGAIL:
+        settings["sequence_length"] = 8
+    return cls(policy, "Pendulum-v1", **{**settings, **kwargs})
+
+
+def _expert_row(model, obs):
+    """The demonstration row whose observation is ``obs`` (no VecNormalize here: stored raw)."""
+    matches = np.flatnonzero(np.all(np.isclose(model.adversarial.expert["obs"], obs, atol=1e-6), axis=1))
+    assert len(matches) == 1, f"{len(matches)} demonstration rows have observation {obs}"
+    return int(matches[0])
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_batch_is_replay_then_demonstration_steps_rewarded_by_the_discriminator(demos, algo):
+    model = _model(algo, demos)
+    model.learn(120)  # a 200-step episode is not over: the replay holds no demonstration state
+    expert = model.adversarial.expert
+    batch = model._sample_replay(64)
+    replay_obs = model.replay_buffer.observations[: model.replay_buffer.pos, 0]
+    if algo == "SACGAIL":
+        assert batch.observations.shape == (64, 3) and batch.rewards.shape == (64, 1)
+        replay, demo = slice(0, 32), slice(32, 64)
+        obs = batch.observations[demo].numpy()
+        rows = [_expert_row(model, o) for o in obs]
+        np.testing.assert_allclose(batch.actions[demo].numpy(), expert["acts"][rows], atol=1e-6)
+        np.testing.assert_allclose(batch.next_observations[demo].numpy(), expert["next_obs"][rows], atol=1e-6)
+        np.testing.assert_array_equal(batch.dones[demo].numpy().ravel(), expert["dones"][rows])
+        flat = lambda t: t[demo]  # noqa: E731
+    else:
+        assert batch.observations.shape == (8, 8, 3) and batch.mask.shape == (8, 8)
+        replay, demo = slice(0, 4), slice(4, 8)
+        th.testing.assert_close(batch.mask[demo], th.ones(4, 8))
+        for window, actions in zip(batch.observations[demo].numpy(), batch.actions[demo].numpy()):
+            first = _expert_row(model, window[0])  # eight consecutive steps of one demonstration episode
+            np.testing.assert_allclose(window, expert["obs"][first:first + 8], atol=1e-6)
+            np.testing.assert_allclose(actions, expert["acts"][first:first + 8], atol=1e-6)
+        flat = lambda t: t[demo].reshape(-1, *t.shape[2:])  # noqa: E731
+    for o in batch.observations[replay].reshape(-1, 3).numpy():  # the replay part holds the generator's own steps
+        assert np.any(np.all(np.isclose(replay_obs, o, atol=1e-6), axis=1)) or not np.any(o)  # (LSTM: or padding)
+    expected = model.adversarial.rewards(flat(batch.observations), flat(batch.actions), flat(batch.next_observations),
+                                         flat(batch.dones))
+    th.testing.assert_close(flat(batch.rewards).reshape(-1), expected.reshape(-1))
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_the_discriminator_never_sees_demonstration_rows_as_generator_samples(demos, algo):
+    model = _model(algo, demos, disc_batch_size=32)  # SAC-GAIL: the 32 replay rows are the shared generator sample
+    model.learn(60)
+    seen = []
+    original = model.adversarial.update_with_rewards
+    model.adversarial.update_with_rewards = lambda generator: seen.append(generator) or original(generator)
+    for _ in range(3):
+        model._sample_replay(64)
+    assert len(seen) == 3
+    expert_obs = model.adversarial.expert["obs"]
+    for generator in seen:
+        assert len(generator.observations) == 32
+        for o in generator.observations.numpy():
+            assert not np.any(np.all(np.isclose(expert_obs, o, atol=1e-6), axis=1))
+
+
+def test_stored_state_windows_enter_with_the_actor_warmed_on_the_steps_before_them(demos):
+    model = _model("SLGAIL", demos)
+    model.learn(60)
+    batch = model._sample_replay(64)
+    states = RecurrentStates.unpack(batch.hidden_states[4:])
+    starts = model._bc_expert["starts"]
+    checked_prefix = False
+    for i, window in enumerate(batch.observations[4:].numpy()):
+        first = _expert_row(model, window[0])
+        offset = first - starts[np.searchsorted(starts, first, side="right") - 1]
+        burn = min(offset, model.sequence_length)
+        expected = model.policy.initial_state(1).actor
+        if burn:
+            prefix = th.as_tensor(model.adversarial.expert["obs"][first - burn:first][None])
+            _, expected = model.actor(prefix, expected)  # the actor run from zeros on the steps before the window
+            checked_prefix = True
+        th.testing.assert_close(states.actor.hidden[:, i:i + 1], expected.hidden)
+        th.testing.assert_close(states.actor.cell[:, i:i + 1], expected.cell)
+    assert checked_prefix
+    assert bool((batch.burn_in_lengths[4:] == 0).all())
+
+
+def test_zero_state_windows_get_the_steps_before_them_as_burn_in(demos):
+    model = _model("SLGAIL", demos, hidden_state_init="zeros", burn_in=4)
+    model.learn(60)
+    batch = model._sample_replay(64)
+    assert batch.hidden_states is None and batch.burn_in_observations.shape == (8, 4, 3)
+    starts = model._bc_expert["starts"]
+    for window, burn_in, length in zip(batch.observations[4:].numpy(), batch.burn_in_observations[4:].numpy(),
+                                       batch.burn_in_lengths[4:].numpy()):
+        first = _expert_row(model, window[0])
+        offset = first - starts[np.searchsorted(starts, first, side="right") - 1]
+        assert length == min(offset, 4)
+        np.testing.assert_allclose(burn_in[:length], model.adversarial.expert["obs"][first - length:first], atol=1e-6)
+        assert not np.any(burn_in[length:])
+
+
+def test_a_recurrent_critic_gets_its_own_warmed_state(demos):
+    model = _model("SLGAIL", demos, policy_kwargs=dict(net_arch=[16], enable_critic_lstm=True))
+    model.learn(60)
+    batch = model._sample_replay(64)
+    states = RecurrentStates.unpack(batch.hidden_states)
+    assert states.critic is not None and states.critic.hidden.shape[1] == 8
+    assert np.isfinite(model.logger.name_to_value["train/critic_loss"])
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_hybrid_reward_adds_the_demonstrations_recorded_rewards(demos, algo):
+    model = _model(algo, demos, env_reward_weight=0.5)
+    model.learn(60)
+    batch = model._sample_replay(64)
+    demo = slice(32, 64) if algo == "SACGAIL" else slice(4, 8)
+    obs = batch.observations[demo].reshape(32, 3)
+    rows = [_expert_row(model, o) for o in obs.numpy()]
+    expected = model.adversarial.rewards(obs, batch.actions[demo].reshape(32, 1), batch.next_observations[demo].reshape(32, 3),
+                                         batch.dones[demo].reshape(32))
+    expected = expected + 0.5 * th.as_tensor(model.adversarial.expert["rews"][rows])
+    th.testing.assert_close(batch.rewards[demo].reshape(-1), expected)
+    np.testing.assert_array_equal(model.adversarial.expert["rews"], np.concatenate([t.rews for t in demos]))
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_training_with_demonstration_rows_runs_and_the_fraction_is_saved(tmp_path, demos, algo):
+    model = _model(algo, demos, bc_weight=0.2, replay_bc_weight=0.2)
+    model.learn(100)
+    assert np.isfinite(model.logger.name_to_value["train/critic_loss"])
+    assert np.isfinite(model.logger.name_to_value["train/actor_loss"])
+    model.save(tmp_path / "gail.zip")
+    loaded = ALGOS[algo][0].load(tmp_path / "gail.zip", env=gym.make("Pendulum-v1"), demonstrations=demos)
+    assert loaded.expert_batch_fraction == 0.5
+    loaded.learn(20, reset_num_timesteps=False)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"expert_batch_fraction": 1.0}, r"expert_batch_fraction must be a number in \[0, 1\)"),
+        ({"expert_batch_fraction": -0.1}, r"expert_batch_fraction must be a number in \[0, 1\)"),
+        ({"expert_batch_fraction": float("nan")}, r"expert_batch_fraction must be a number in \[0, 1\)"),
+        ({"expert_batch_fraction": True}, "expert_batch_fraction"),
+        ({"expert_batch_fraction": 0.001}, "leaves 0 demonstration"),
+        ({"expert_batch_fraction": 0.999}, "and 0 replay ones"),
+    ],
+)
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_bad_fractions(demos, algo, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        _model(algo, demos, **kwargs)
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_hybrid_reward_needs_the_demonstrations_rewards(demos, algo):
+    without_rewards = [Trajectory(obs=t.obs, acts=t.acts, infos=None, terminal=t.terminal) for t in demos]
+    with pytest.raises(DemonstrationError, match="needs their recorded env rewards"):
+        _model(algo, without_rewards, env_reward_weight=1.0)
+    _model(algo, without_rewards)  # the discriminator's reward alone needs none
+
+
+def test_windows_longer_than_every_demonstration_episode_are_refused(demos):
+    short = [Trajectory(obs=t.obs[:6], acts=t.acts[:5], infos=None, terminal=False) for t in demos]
+    with pytest.raises(DemonstrationError, match=r"sequence_length \(8\) steps .* the longest episode has 5 steps"):
+        _model("SLGAIL", short)
+    _model("SLGAIL", short, expert_batch_fraction=0.0)  # the discriminator and the BC term take shorter episodes
