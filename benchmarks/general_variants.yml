@@ -221,3 +221,22 @@ sac_gail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and half of every generator batch from the demonstrations (expert_batch_fraction 0.5: RLPD's symmetric
+  # sampling, the discriminator rewarding those rows too), so the critic learns the expert's actions' values
+  negdist_rbc25_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    expert_batch_fraction: 0.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the demonstrations in the batch alone: no behaviour-cloning term on the actor
+  negdist_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    expert_batch_fraction: 0.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
