@@ -7,6 +7,7 @@
     python benchmarks/recipe.py report
     python benchmarks/recipe.py config sac vecnorm_negdist_short     # the zoo config a variant trains with
     python benchmarks/recipe.py export --algo sac --variants vecnorm_exp_short --seeds 1 --steps 50000
+    python benchmarks/recipe.py export ... --checkpoint 40000    # a --save-freq checkpoint instead of the final model
     python benchmarks/recipe.py snapshot --algo recurrent_sac --variants exp_qflr --seeds 0 --to DIR   # resumable, no replay buffer
 
 Results: one JSON per (algorithm, variant, seed) and ``summary.md`` / ``curves.png`` in
@@ -72,6 +73,8 @@ def main(argv: list[str] | None = None) -> None:
                      help="train.py -params overriding the variant's hyperparameters, e.g. gradient_penalty:0 (needs --tag)")
     run.add_argument("--jobs", type=int, default=1)
     exp.add_argument("--to", type=Path, default=HERE.parent / "trained-agents")
+    exp.add_argument("--checkpoint", type=int, default=None, metavar="N",
+                     help="export the run's checkpoint at N steps instead of its final model")
     snap.add_argument("--to", type=Path, required=True, help="snapshot folder; copy <to>/<run> back into --logs to resume")
     show = sub.add_parser("config", help="print the zoo config a variant trains with")
     show.add_argument("algo")
@@ -103,7 +106,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.command == "export":
         for r in _runs(args, variants):
             try:
-                print(f"exported {r.name} to {export(r, args.to, args.steps, args.results)}")
+                print(f"exported {r.name} to {export(r, args.to, args.steps, args.results, args.checkpoint)}")
             except ValueError as exc:
                 raise SystemExit(str(exc)) from None
         return

@@ -233,6 +233,24 @@ def test_a_sweep_trains_through_the_zoo_resumes_and_exports(recipe, tmp_path):
         recipe.main(["--results", str(results), "export", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds",
                      "0", "--steps", "900", "--tag", "_t", "--logs", str(logs), "--to", str(tmp_path / "agents")])
 
+    # A checkpoint instead of the final model (e.g. the final one lost): the resumed folder is not this agent's.
+    export_args = ["--results", str(results), "export", "--algo", "sac", "--variants", "vecnorm_exp_short", "--seeds", "0",
+                   "--steps", "900", "--tag", "_t", "--logs", str(logs), "--to", str(tmp_path / "at600")]
+    recipe.main([*export_args, "--checkpoint", "600"])
+    at600 = tmp_path / "at600" / "sac" / "PhantomOmniTracking-v0_1"
+    assert (at600 / "PhantomOmniTracking-v0.zip").read_bytes() == (first / "rl_model_600_steps.zip").read_bytes()
+    assert ((at600 / "PhantomOmniTracking-v0" / "vecnormalize.pkl").read_bytes()
+            == (first / "rl_model_vecnormalize_600_steps.pkl").read_bytes())
+    assert (at600 / "PhantomOmniTracking-v0" / "config.yml").is_file() and not list(at600.glob("rl_model_*"))
+    curve600 = read_curve(at600)
+    assert [p["step"] for p in curve600["curve"]] == [300, 600] and curve600["curve"] == record["curve"][:2]
+    assert not curve600["complete"] and curve600["exported_checkpoint"] == 600 and curve600["final"] is None
+    assert "the checkpoint at 600 steps (not the final model)" in (at600 / "command.txt").read_text()
+    assert load_agent(f"sac:{at600}").vec_normalize_path == at600 / "PhantomOmniTracking-v0" / "vecnormalize.pkl"
+    with pytest.raises(SystemExit, match="no checkpoint rl_model_450_steps.zip"):
+        recipe.main([*export_args[:-1], str(tmp_path / "at450"), "--checkpoint", "450"])
+    assert not (tmp_path / "at450").exists()
+
 
 def test_a_snapshot_without_replay_buffer_resumes_the_run_elsewhere(recipe, tmp_path):
     """``snapshot`` copies the newest checkpoint (model, VecNormalize) and the run's curves, not its replay buffer;

@@ -505,36 +505,63 @@ def report(results: Path, title: str = "Training-recipe ablation", command: str 
 
 # ----------------------------------------------------------------------------------------------- export
 
-_AGENT_FILES = ("{env}.zip", "{env}/config.yml", "{env}/args.yml", "{env}/vecnormalize.pkl", "0.monitor.csv")
+_RUN_FILES = ("{env}/config.yml", "{env}/args.yml", "0.monitor.csv")
+_AGENT_FILES = ("{env}.zip", "{env}/vecnormalize.pkl", *_RUN_FILES)
 
 
-def export(run: SweepRun, to: Path, steps: int, results: Path) -> Path:
+def export(run: SweepRun, to: Path, steps: int, results: Path, checkpoint: Optional[int] = None) -> Path:
     """Copy a finished run's agent into the zoo layout under ``to``: ``<algo>/<env>_<seed + 1>/``.
 
     The run folder's model, ``config.yml`` / ``args.yml`` / ``vecnormalize.pkl`` and monitor file, the
     protocol curve of the whole run (its run folders' joined, :func:`join_curves`) and ``command.txt``: the
     training command and the final DFENV AAE. Checkpoints and replay buffers stay behind.
+
+    With ``checkpoint`` N the agent is the run's ``--save-freq`` checkpoint at N steps instead of its final model
+    (e.g. when the final model was lost): its model and VecNormalize statistics, the curve of the run folders up to
+    the one that saved it, cut at N (``complete`` false, ``exported_checkpoint`` N), and ``command.txt`` says so.
+    The run need not be complete then.
     """
-    if not run.is_complete(steps):
-        raise ValueError(f"{run.name} has no run completed at {steps} steps under {run.folder}")
     curves = run.curves()
-    upto = max(i for i, (_, rec) in enumerate(curves) if rec.get("complete")) + 1  # later, unfinished folders are not this agent's
-    source = curves[upto - 1][0]
+    if checkpoint is None:
+        if not run.is_complete(steps):
+            raise ValueError(f"{run.name} has no run completed at {steps} steps under {run.folder}")
+        upto = max(i for i, (_, rec) in enumerate(curves) if rec.get("complete")) + 1  # later, unfinished folders are not this agent's
+        source = curves[upto - 1][0]
+        files = {name.format(env=run.env_id): name.format(env=run.env_id) for name in _AGENT_FILES}
+    else:
+        saved = [i for i, (folder, _) in enumerate(curves) if (folder / f"rl_model_{checkpoint}_steps.zip").is_file()]
+        if not saved:
+            raise ValueError(f"{run.name} has no checkpoint rl_model_{checkpoint}_steps.zip in a run folder with a "
+                             f"protocol curve under {run.folder}")
+        upto = saved[-1] + 1
+        source = curves[upto - 1][0]
+        files = {f"rl_model_{checkpoint}_steps.zip": f"{run.env_id}.zip",
+                 f"rl_model_vecnormalize_{checkpoint}_steps.pkl": f"{run.env_id}/vecnormalize.pkl",
+                 **{name.format(env=run.env_id): name.format(env=run.env_id) for name in _RUN_FILES}}
     target = Path(to) / run.algo / f"{run.env_id}_{run.seed + 1}"
     if target.exists():
         raise ValueError(f"{target} exists: remove it first (nothing was copied)")
     (target / run.env_id).mkdir(parents=True)
-    for pattern in _AGENT_FILES:
-        name = pattern.format(env=run.env_id)
+    for name, copy_as in files.items():
         if (source / name).exists():
-            shutil.copy2(source / name, target / name)
-    _write_json(target / CURVE_FILE, join_curves([rec for _, rec in curves[:upto]]))
+            shutil.copy2(source / name, target / copy_as)
+    curve = join_curves([rec for _, rec in curves[:upto]])
+    if checkpoint is not None:
+        curve = {**curve, "curve": [p for p in curve["curve"] if p["step"] <= checkpoint], "complete": False,
+                 "final": None, "exported_checkpoint": checkpoint}
+    _write_json(target / CURVE_FILE, curve)
     record_path = Path(results) / f"{run.name}.json"
     record = json.loads(record_path.read_text()) if record_path.is_file() else {}
-    aae = np.round(np.asarray(((record.get("final") or {}).get("DFENV") or {}).get("aae", {}).get("mean", [np.nan] * 3)) * 1e3, 1)
-    lines = [record.get("command", "(training command not recorded)"),
-             f"copied from {source}",
-             f"trained {steps} steps in {record.get('wall_time', float('nan')):.0f} s; DFENV AAE (mm, eval seeds 0-2): {aae.tolist()}",
+    command = record.get("command", "(training command not recorded)")
+    if checkpoint is None:
+        aae = np.round(np.asarray(((record.get("final") or {}).get("DFENV") or {}).get("aae", {}).get("mean", [np.nan] * 3)) * 1e3, 1)
+        trained = f"trained {steps} steps in {record.get('wall_time', float('nan')):.0f} s; DFENV AAE (mm, eval seeds 0-2): {aae.tolist()}"
+    else:
+        point = next((p for p in curve["curve"] if p["step"] == checkpoint), {})
+        aae = np.round(np.asarray(point.get("aae", [np.nan] * 3)) * 1e3, 1)
+        trained = (f"the checkpoint at {checkpoint} steps (not the final model), {point.get('wall_time', float('nan')):.0f} s "
+                   f"into the training; DFENV AAE at it (mm, the training's protocol evaluation): {aae.tolist()}")
+    lines = [command, f"copied from {source}", trained,
              f"{CURVE_FILE}: the deterministic paper-protocol evaluations during training"]
     (target / "command.txt").write_text("\n".join(lines) + "\n")
     return target
