@@ -26,8 +26,9 @@ sac:
   exp_net400: {base: general, policy_kwargs: "dict(net_arch=[400, 300])"}
 
 recurrent_sac:
-  # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor (reward exp, every learning
-  # rate 3e-4); the variants below spell out reward and critic rate, so their records stay valid whatever the default.
+  # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor and reward negative_log (every
+  # learning rate 3e-4: neglog_qflr below); the variants spell out reward and critic rate, so their records stay valid
+  # whatever the default.
   exp_qflr: &exp_qflr {base: general, env_kwargs: {reward: exp}, qf_learning_rate: !!float 3e-4}
   # the paper recipe's critic learning rate, 3e-3, ten times SAC's
   exp: &exp {<<: *exp_qflr, qf_learning_rate: !!float 3e-3}

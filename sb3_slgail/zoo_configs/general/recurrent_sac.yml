@@ -10,17 +10,18 @@
 #       --seed 0 --num-threads 1 --save-freq 10000 -f logs/general
 #
 # Learning settings as zoo_configs/general/sac.yml (the paper's Table A2, VecNormalize on observations, gamma
-# 0.98, the reward exp, every learning rate 3e-4) with the LSTM actor (hidden 128) trained on 16-step windows.
-# Under exp the arm can first sit at a joint limit for tens of thousands of steps (the reward is ~0 far from
-# every curve) before it finds the curve. RecurrentSAC's learn adds the divergence check itself (no
-# DivergenceCallback entry). What it reaches, and the recipes it was chosen over: benchmarks/results/general/.
+# 0.98, every learning rate 3e-4) with the LSTM actor (hidden 128) trained on 16-step windows, and the reward
+# negative_log, -log(1 + sensitivity * d / threshold): a gradient everywhere, also far from every curve, where exp
+# is ~0 and the arm can sit at a joint limit for tens of thousands of steps first, and sharp near the curve.
+# RecurrentSAC's learn adds the divergence check itself (no DivergenceCallback entry). What it reaches, and the
+# recipes it was chosen over: benchmarks/results/general/.
 PhantomOmniTracking-v0: &phantom
   n_timesteps: !!float 1e6
   policy: 'MlpLstmPolicy'
   policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1)"
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs:
-    reward: exp
+    reward: negative_log
     max_episode_steps: 500
   env_wrapper:
     - phantom_omni.wrappers.RandomTasks:

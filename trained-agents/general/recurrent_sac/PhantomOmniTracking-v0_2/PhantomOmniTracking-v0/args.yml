@@ -2,14 +2,14 @@
 - - - algo
     - recurrent_sac
   - - conf_file
-    - /work/runs/general-sweep/logs/recurrent_sac__exp_qflr__seed1/zoo_config.yml
+    - /work/runs/logs/recurrent_sac__neglog_qflr__seed1/zoo_config.yml
   - - device
     - auto
   - - env
     - PhantomOmniTracking-v0
   - - env_kwargs
     - max_episode_steps: 500
-      reward: exp
+      reward: negative_log
   - - eval_env_kwargs
     - null
   - - eval_episodes
@@ -21,7 +21,7 @@
   - - hyperparams
     - null
   - - log_folder
-    - /work/runs/general-sweep/logs/recurrent_sac__exp_qflr__seed1
+    - /work/runs/logs/recurrent_sac__neglog_qflr__seed1
   - - log_interval
     - -1
   - - max_total_trials
@@ -67,7 +67,7 @@
   - - track
     - false
   - - trained_agent
-    - ''
+    - /work/runs/logs/recurrent_sac__neglog_qflr__seed1/recurrent_sac/PhantomOmniTracking-v0_2/rl_model_50000_steps.zip
   - - trial_id
     - null
   - - truncate_last_trajectory

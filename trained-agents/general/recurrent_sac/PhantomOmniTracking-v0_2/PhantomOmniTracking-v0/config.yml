@@ -14,7 +14,7 @@
     - 0.0003
   - - env_kwargs
     - max_episode_steps: 500
-      reward: exp
+      reward: negative_log
   - - env_wrapper
     - - phantom_omni.wrappers.RandomTasks:
           disturbance_probability: 0.2
