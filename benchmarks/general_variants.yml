@@ -170,6 +170,18 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and half of every generator batch from the demonstrations (expert_batch_fraction 0.5: 8 of the 16 windows,
+  # the discriminator rewarding them too), as sac_gail/negdist_rbc25_warm_frozen_ls1k_exp50
+  negdist_qflr_rbc25_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    expert_batch_fraction: 0.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and the actor's learning rate 3e-5 instead of 3e-4 (the critic's and α's stay 3e-4): the clone moves ten times
   # slower than its critic learns
   negdist_qflr_rbc25_warm_frozen_ls1k_alr:
