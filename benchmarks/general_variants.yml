@@ -253,3 +253,14 @@ sac_gail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and LayerNorm critics (policy_kwargs layer_norm: RLPD's critic beside its symmetric sampling)
+  negdist_rbc25_warm_frozen_ls1k_exp50_ln:
+    base: general
+    policy_kwargs: "dict(layer_norm=True)"
+    learning_starts: 1000
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    expert_batch_fraction: 0.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}

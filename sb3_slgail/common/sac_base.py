@@ -16,6 +16,7 @@ from stable_baselines3.common.utils import FloatSchedule, update_learning_rate
 from stable_baselines3.sac import SAC
 from stable_baselines3.sac.policies import SACPolicy
 
+from sb3_slgail.common import critics
 from sb3_slgail.common.distributions import without_argument_checks
 from sb3_slgail.common.divergence import DivergenceCallback, check_tensor
 
@@ -129,7 +130,8 @@ class SACBase(SAC):
     stops training before it is stored) and every loss is checked before its optimizer step
     (:class:`~sb3_slgail.common.divergence.TrainingDivergedError` names the step and the quantity).
 
-    :param policy: The policy model to use (``"MlpPolicy"``, ``"CnnPolicy"``, ``"MultiInputPolicy"``, ...)
+    :param policy: The policy model to use (``"MlpPolicy"``, ``"CnnPolicy"``, ``"MultiInputPolicy"``: SB3's SAC
+        policies, with ``policy_kwargs=dict(layer_norm=True)`` for LayerNorm critics, :mod:`sb3_slgail.common.critics`)
     :param env: The environment to learn from (if registered in Gym, can be str)
     :param learning_rate: Learning rate of the actor's optimizer (a float or a schedule of the progress
         remaining, from 1 to 0)
@@ -165,6 +167,11 @@ class SACBase(SAC):
     """
 
     check_divergence: ClassVar[bool] = True
+    policy_aliases: ClassVar[Dict[str, Type[SACPolicy]]] = {  # type: ignore[assignment]
+        "MlpPolicy": critics.MlpPolicy,
+        "CnnPolicy": critics.CnnPolicy,
+        "MultiInputPolicy": critics.MultiInputPolicy,
+    }
 
     def __init__(
         self,

@@ -26,6 +26,7 @@ from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, SACPolicy
 from torch import nn
 from torch.nn.utils.rnn import pack_padded_sequence
 
+from sb3_slgail.common.critics import add_layer_norm
 from sb3_slgail.common.distributions import UncheckedSquashedDiagGaussianDistribution
 from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, Observations, map_observations, observation_batch_shape
 
@@ -300,6 +301,8 @@ class MlpLstmPolicy(SACPolicy):
     :param n_lstm_layers: Number of LSTM layers
     :param enable_critic_lstm: Give the critic its own LSTM over the observations
     :param lstm_kwargs: Extra keyword arguments of ``nn.LSTM``
+    :param layer_norm: A LayerNorm after each hidden linear layer of the critics' Q heads
+        (:mod:`sb3_slgail.common.critics`, RLPD); False (default): SB3's critic
     """
 
     actor: LstmActor
@@ -328,9 +331,12 @@ class MlpLstmPolicy(SACPolicy):
         n_lstm_layers: int = 1,
         enable_critic_lstm: bool = False,
         lstm_kwargs: Optional[Dict[str, Any]] = None,
+        layer_norm: bool = False,
     ):
         if use_sde:
             raise ValueError("MlpLstmPolicy does not support gSDE (use_sde=True)")
+        if not isinstance(layer_norm, bool):
+            raise ValueError(f"layer_norm must be True or False, got {layer_norm!r}")
         if not isinstance(observation_space, (spaces.Box, spaces.Dict)):
             raise ValueError(
                 f"{type(self).__name__} needs a Box observation space (or a Dict one, with MultiInputLstmPolicy), "
@@ -348,6 +354,7 @@ class MlpLstmPolicy(SACPolicy):
         self.n_lstm_layers = n_lstm_layers
         self.enable_critic_lstm = enable_critic_lstm
         self.lstm_kwargs = lstm_kwargs or {}
+        self.layer_norm = layer_norm
         super().__init__(
             observation_space,
             action_space,
@@ -369,7 +376,7 @@ class MlpLstmPolicy(SACPolicy):
 
     def _get_constructor_parameters(self) -> Dict[str, Any]:
         data = super()._get_constructor_parameters()
-        data.update(self._lstm_arguments(), enable_critic_lstm=self.enable_critic_lstm)
+        data.update(self._lstm_arguments(), enable_critic_lstm=self.enable_critic_lstm, layer_norm=self.layer_norm)
         return data
 
     def _lstm_arguments(self) -> Dict[str, Any]:
@@ -393,8 +400,10 @@ class MlpLstmPolicy(SACPolicy):
     ) -> Union[SequenceCritic, LstmCritic]:
         kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
         if self.enable_critic_lstm:
-            return LstmCritic(**kwargs, **self._lstm_arguments()).to(self.device)
-        return SequenceCritic(**kwargs).to(self.device)
+            critic: Union[SequenceCritic, LstmCritic] = LstmCritic(**kwargs, **self._lstm_arguments()).to(self.device)
+        else:
+            critic = SequenceCritic(**kwargs).to(self.device)
+        return add_layer_norm(critic) if self.layer_norm else critic
 
     def initial_state(self, n_envs: int) -> RecurrentStates:
         """Zero states of ``n_envs`` episodes that start (the critic's only with ``enable_critic_lstm``)."""
