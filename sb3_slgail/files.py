@@ -204,7 +204,10 @@ def saved_policy_name(data: Dict[str, Any]) -> Optional[str]:
 
 
 def _policy_names(algorithm: Type[BaseAlgorithm]) -> set:
-    return {f"{p.__module__}:{p.__qualname__}" for p in getattr(algorithm, "policy_aliases", {}).values()}
+    """The policy classes ``algorithm`` builds (``policy_aliases``) and those its earlier versions saved
+    (``compatible_policies``), as ``module:qualname``."""
+    policies = [*getattr(algorithm, "policy_aliases", {}).values(), *getattr(algorithm, "compatible_policies", ())]
+    return {f"{p.__module__}:{p.__qualname__}" for p in policies}
 
 
 def _is_adversarial(algorithm: Type[BaseAlgorithm]) -> bool:
@@ -227,7 +230,8 @@ def check_model_file(path: PathOrFile, algorithm: Type[BaseAlgorithm]) -> None:
     :param path: the ``.zip``, or a file open for binary reading (left at its position)
     :param algorithm: the class that will load it
     :raises BadFileError: missing, not a zip, truncated or corrupt (CRC), no or bad ``data`` entry, or
-        saved by another algorithm: its policy class is not one of ``algorithm.policy_aliases`` but
+        saved by another algorithm: its policy class is not one of ``algorithm.policy_aliases`` (or of its
+        ``compatible_policies``, those its earlier versions saved) but
         another registered algorithm's (:data:`sb3_slgail.registry.ALGORITHMS`), or it holds a
         discriminator and ``algorithm`` is no GAIL algorithm, or the other way round
     """

@@ -96,3 +96,26 @@ def test_add_layer_norm_refuses_a_critic_normalised_twice():
     add_layer_norm(model.policy.critic)
     with pytest.raises(ValueError, match="already hold LayerNorm"):
         add_layer_norm(model.policy.critic)
+
+
+def test_zips_saved_with_sb3s_sac_policies_still_load_and_ours_are_not_taken_for_other_algorithms(tmp_path, demos):
+    from stable_baselines3.sac.policies import SACPolicy
+
+    from sb3_slgail.files import BadFileError, check_model_file, load_model
+
+    legacy = SACGAIL(SACPolicy, "Pendulum-v1", demonstrations=demos, buffer_size=100, policy_kwargs=dict(net_arch=[16]))
+    legacy.save(tmp_path / "legacy.zip")  # as SACGAIL saved before its aliases were sb3_slgail.common.critics'
+    check_model_file(tmp_path / "legacy.zip", SACGAIL)
+    assert type(load_model(SACGAIL, tmp_path / "legacy.zip", demonstrations=demos).policy) is SACPolicy
+    ours = SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, buffer_size=100,
+                   policy_kwargs=dict(net_arch=[16], layer_norm=True))
+    ours.save(tmp_path / "ours.zip")
+    check_model_file(tmp_path / "ours.zip", SACGAIL)
+    for other in (SAC, RecurrentSAC, SLGAIL):
+        with pytest.raises(BadFileError, match="saved by sac_gail"):
+            check_model_file(tmp_path / "ours.zip", other)
+    sac = SAC("MlpPolicy", "Pendulum-v1", buffer_size=100, policy_kwargs=dict(net_arch=[16]))
+    sac.save(tmp_path / "sac.zip")
+    for other in (SACGAIL, RecurrentSAC):
+        with pytest.raises(BadFileError, match="without a discriminator"):
+            check_model_file(tmp_path / "sac.zip", other)

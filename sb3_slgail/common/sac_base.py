@@ -14,6 +14,8 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
 from stable_baselines3.common.utils import FloatSchedule, update_learning_rate
 from stable_baselines3.sac import SAC
+from stable_baselines3.sac.policies import CnnPolicy as SB3CnnPolicy
+from stable_baselines3.sac.policies import MultiInputPolicy as SB3MultiInputPolicy
 from stable_baselines3.sac.policies import SACPolicy
 
 from sb3_slgail.common import critics
@@ -172,6 +174,9 @@ class SACBase(SAC):
         "CnnPolicy": critics.CnnPolicy,
         "MultiInputPolicy": critics.MultiInputPolicy,
     }
+    compatible_policies: ClassVar[Tuple[type, ...]] = (SACPolicy, SB3CnnPolicy, SB3MultiInputPolicy)
+    """Policy classes of zips saved before the aliases were :mod:`sb3_slgail.common.critics`' (SB3's own): they
+    load (:func:`sb3_slgail.files.check_model_file`)."""
 
     def __init__(
         self,

@@ -144,6 +144,7 @@ class RecurrentSAC(SACBase):
         "CnnLstmPolicy": CnnLstmPolicy,
         "MultiInputLstmPolicy": MultiInputLstmPolicy,
     }
+    compatible_policies: ClassVar[Tuple[type, ...]] = ()  # not SACBase's: SB3's SAC policies are SAC's
     policy: MlpLstmPolicy
     actor: LstmActor
     critic: Union[SequenceCritic, LstmCritic]
