@@ -264,3 +264,17 @@ sac_gail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the hybrid reward r_D + w · r_env (w = 1) with the env's reward exp, the reward the demonstrations were recorded
+  # with (their rows add their recorded rewards), on top of negdist_rbc25_warm_frozen_ls1k_exp50: a millimetre-scale
+  # gradient beside the discriminator's, which is nearly flat near the expert
+  exp_hybrid_rbc25_warm_frozen_ls1k_exp50:
+    base: general
+    env_kwargs: {reward: exp}
+    env_reward_weight: 1.0
+    learning_starts: 1000
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    expert_batch_fraction: 0.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}

@@ -246,7 +246,11 @@ class AdversarialImitationMixin:
 
     def _with_expert_rows(self, batch: Any, n: int) -> Any:
         """``batch`` with ``n`` demonstration steps appended (``n // sequence_length`` windows for the LSTM
-        generator), normalised like the replay's and rewarded by the current discriminator."""
+        generator), normalised like the replay's and rewarded by the current discriminator.
+
+        Their ``dones`` are the demonstrations' terminal flags; imitation's ``rollout`` marks every episode end
+        terminal, time-limit truncations included, so such an episode's last step does not bootstrap here,
+        while the replay's truncations do."""
         if self._bc_expert is None:
             self._load_expert()
         expert = self.adversarial.expert
