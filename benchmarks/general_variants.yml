@@ -170,6 +170,19 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the hybrid reward r_D + w · r_env (w = 1) with the env's reward exp (the demonstrations' own) on top of
+  # negdist_qflr_rbc25_warm_frozen_ls1k: a millimetre-scale gradient beside the discriminator's
+  exp_hybrid_qflr_rbc25_warm_frozen_ls1k:
+    base: general
+    env_kwargs: {reward: exp}
+    env_reward_weight: 1.0
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    bc_weight: 0.4
+    replay_bc_weight: 2.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and half of every generator batch from the demonstrations (expert_batch_fraction 0.5: 8 of the 16 windows,
   # the discriminator rewarding them too), as sac_gail/negdist_rbc25_warm_frozen_ls1k_exp50
   negdist_qflr_rbc25_warm_frozen_ls1k_exp50:
