@@ -18,7 +18,13 @@ from stable_baselines3.sac.policies import MlpPolicy as SB3MlpPolicy
 from stable_baselines3.sac.policies import MultiInputPolicy as SB3MultiInputPolicy
 from torch import nn
 
-__all__ = ["CnnPolicy", "MlpPolicy", "MultiInputPolicy", "add_layer_norm"]
+__all__ = ["CnnPolicy", "MlpPolicy", "MultiInputPolicy", "add_layer_norm", "check_layer_norm"]
+
+
+def check_layer_norm(layer_norm: Any) -> None:
+    """``layer_norm`` (a policy argument) must be a bool."""
+    if not isinstance(layer_norm, bool):
+        raise ValueError(f"layer_norm must be True or False, got {layer_norm!r}")
 
 
 def _layer_normed(q_net: nn.Sequential) -> nn.Sequential:
@@ -54,8 +60,7 @@ class _LayerNormCriticMixin:
     """Adds ``layer_norm`` to an SB3 SAC policy (before it in the bases): the critic's Q networks normalised."""
 
     def __init__(self, *args: Any, layer_norm: bool = False, **kwargs: Any):
-        if not isinstance(layer_norm, bool):
-            raise ValueError(f"layer_norm must be True or False, got {layer_norm!r}")
+        check_layer_norm(layer_norm)
         self.layer_norm = layer_norm  # read by make_critic, which the parent's __init__ calls
         super().__init__(*args, **kwargs)
 

@@ -26,7 +26,7 @@ from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, SACPolicy
 from torch import nn
 from torch.nn.utils.rnn import pack_padded_sequence
 
-from sb3_slgail.common.critics import add_layer_norm
+from sb3_slgail.common.critics import add_layer_norm, check_layer_norm
 from sb3_slgail.common.distributions import UncheckedSquashedDiagGaussianDistribution
 from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates, Observations, map_observations, observation_batch_shape
 
@@ -335,8 +335,7 @@ class MlpLstmPolicy(SACPolicy):
     ):
         if use_sde:
             raise ValueError("MlpLstmPolicy does not support gSDE (use_sde=True)")
-        if not isinstance(layer_norm, bool):
-            raise ValueError(f"layer_norm must be True or False, got {layer_norm!r}")
+        check_layer_norm(layer_norm)
         if not isinstance(observation_space, (spaces.Box, spaces.Dict)):
             raise ValueError(
                 f"{type(self).__name__} needs a Box observation space (or a Dict one, with MultiInputLstmPolicy), "
