@@ -21,7 +21,7 @@ except ModuleNotFoundError as exc:  # pip cannot install imitation 1.0.1 with it
     ) from exc
 
 from sb3_slgail.behavior_cloning import cloning_error
-from sb3_slgail.common.recurrent_types import LSTMStates, RecurrentStates
+from sb3_slgail.common.recurrent_types import RecurrentStates
 from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
 from sb3_slgail.recurrent_sac.policies import LstmActor, LstmCritic
 from sb3_slgail.recurrent_sac.recurrent_sac import masked_mean
@@ -45,6 +45,13 @@ def _check_fraction(name: str, value: Any) -> None:
     is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if not (is_number and 0 <= value < 1):
         raise ValueError(f"{name} must be a number in [0, 1) (0: none), got {value!r}")
+
+
+def _appended(batch: Any, rows: dict[str, th.Tensor | None]) -> Any:
+    """``batch`` (a named tuple of tensors) with ``rows`` appended to its fields along the first dimension, in each
+    field's dtype; a field given as ``None`` stays ``None``."""
+    return batch._replace(**{key: None if value is None else th.cat([getattr(batch, key), value.to(getattr(batch, key).dtype)])
+                             for key, value in rows.items()})
 
 
 class AdversarialImitationMixin:
@@ -263,8 +270,7 @@ class AdversarialImitationMixin:
                  "dones": dones.reshape(-1, 1), "rewards": self._expert_rewards(rows, obs, acts, next_obs, dones).reshape(-1, 1)}
         if getattr(batch, "discounts", None) is not None:  # n-step replay: a demonstration row is one step
             extra["discounts"] = th.full((n, 1), self.gamma, dtype=batch.discounts.dtype, device=self.device)
-        return batch._replace(**{key: th.cat([getattr(batch, key), value.to(getattr(batch, key).dtype)])
-                                 for key, value in extra.items()})
+        return _appended(batch, extra)
 
     def _with_expert_windows(self, batch: Any, n_windows: int) -> Any:
         """The LSTM generator's windows of :meth:`_with_expert_rows`: ``n_windows`` windows of
@@ -284,28 +290,26 @@ class AdversarialImitationMixin:
         else:
             lengths = np.zeros(n_windows, dtype=np.int64)
             burn_in_obs = th.zeros((n_windows, burn_in, *obs.shape[2:]), device=self.device)
-            hidden_states = self._warmed_expert_states(starts, burn, batch.hidden_states.shape[1])
+            k = batch.hidden_states.shape[1]  # 2: the actor's (h, c); 4: a recurrent critic's too
+            if k == 4 and not isinstance(self.critic, LstmCritic):
+                raise ValueError("the replay buffer stores critic states, but the policy's critic is not recurrent")
+            hidden_states = self._warmed_expert_states(starts, burn, with_critic=k == 4).pack()
         parts = {
             "observations": obs, "actions": acts, "next_observations": next_obs, "dones": dones, "rewards": rewards,
             "mask": th.ones_like(dones), "burn_in_observations": burn_in_obs,
             "burn_in_lengths": th.as_tensor(lengths, device=self.device), "hidden_states": hidden_states,
         }
-        return batch._replace(**{key: None if value is None else th.cat([getattr(batch, key), value.to(getattr(batch, key).dtype)])
-                                 for key, value in parts.items()})
+        return _appended(batch, parts)
 
-    def _warmed_expert_states(self, starts: np.ndarray, burn: np.ndarray, k: int) -> th.Tensor:
-        """Packed states ``(n, k, n_layers, hidden)`` after the ``burn[i]`` demonstration steps before ``starts[i]``."""
-        length = max(1, int(burn.max()))
-        prefix = self._expert_prefix(starts, burn, length)
+    def _warmed_expert_states(self, starts: np.ndarray, burn: np.ndarray, with_critic: bool = False) -> RecurrentStates:
+        """The actor's (and, ``with_critic``, the recurrent critic's) state after the ``burn[i]`` demonstration steps
+        before ``starts[i]``, from zeros."""
+        prefix = self._expert_prefix(starts, burn, max(1, int(burn.max())))
         lengths = th.as_tensor(burn, device=self.device)
         seeds = self.policy.initial_state(len(starts))
         actor = self.actor.warm_up(prefix, lengths, seeds.actor)
-        critic = None
-        if k == 4:
-            if seeds.critic is None or not isinstance(self.critic, LstmCritic):
-                raise ValueError("the replay buffer stores critic states, but the policy's critic is not recurrent")
-            critic = self.critic.warm_up(prefix, lengths, seeds.critic)
-        return RecurrentStates(actor, critic).pack()
+        critic = self.critic.warm_up(prefix, lengths, seeds.critic) if with_critic else None
+        return RecurrentStates(actor, critic)
 
     def _expert_windows(self, n_windows: int, length: int) -> tuple[np.ndarray, np.ndarray]:
         """Flat start rows of ``n_windows`` windows of ``length`` steps, each inside one demonstration episode
@@ -314,8 +318,7 @@ class AdversarialImitationMixin:
         lengths, episode_starts = self._bc_expert["lengths"], self._bc_expert["starts"]
         counts = np.where(lengths >= length, lengths - length + 1, 0)
         ends = np.cumsum(counts)
-        if ends[-1] == 0:
-            raise DemonstrationError(f"no demonstration episode has {length} steps (sequence_length): the longest has {lengths.max()}")
+        assert ends[-1] > 0, "windows longer than every demonstration episode (refused by _load_expert)"
         picks = self.adversarial.rng.integers(0, ends[-1], size=n_windows)
         episode = np.searchsorted(ends, picks, side="right")
         offset = picks - (ends - counts)[episode]
@@ -329,8 +332,7 @@ class AdversarialImitationMixin:
         steps = np.arange(width)
         rows = np.clip(starts[:, None] - lengths[:, None] + steps, 0, None)
         valid = steps < lengths[:, None]
-        prefix = self._normalize_expert_obs(obs[rows].reshape(-1, *obs.shape[1:])).reshape(*rows.shape, *obs.shape[1:])
-        prefix = prefix * valid.reshape(*valid.shape, *([1] * (obs.ndim - 1)))
+        prefix = self._normalized_expert_obs(obs[rows]) * valid.reshape(*valid.shape, *([1] * (obs.ndim - 1)))
         return th.as_tensor(np.asarray(prefix, dtype=np.float32), device=self.device)
 
     def _expert_steps(self, rows: np.ndarray) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
@@ -339,10 +341,14 @@ class AdversarialImitationMixin:
         expert = self.adversarial.expert
         assert expert is not None
         as_t = lambda a: th.as_tensor(np.asarray(a, dtype=np.float32), device=self.device)  # noqa: E731
-        shape = expert["obs"].shape[1:]
-        normalize = lambda o: self._normalize_expert_obs(o.reshape(-1, *shape)).reshape(o.shape)  # noqa: E731
-        return (as_t(normalize(expert["obs"][rows])), as_t(expert["acts"][rows]),
-                as_t(normalize(expert["next_obs"][rows])), as_t(expert["dones"][rows]))
+        return (as_t(self._normalized_expert_obs(expert["obs"][rows])), as_t(expert["acts"][rows]),
+                as_t(self._normalized_expert_obs(expert["next_obs"][rows])), as_t(expert["dones"][rows]))
+
+    def _normalized_expert_obs(self, obs: np.ndarray) -> np.ndarray:
+        """Demonstration observations ``(*lead, *obs_shape)`` normalised like the generator's (any leading shape)."""
+        shape = self.observation_space.shape
+        lead = obs.shape[: obs.ndim - len(shape)]
+        return self._normalize_expert_obs(obs.reshape(-1, *shape)).reshape(*lead, *shape)
 
     def _expert_rewards(self, rows: np.ndarray, obs: th.Tensor, acts: th.Tensor, next_obs: th.Tensor,
                         dones: th.Tensor) -> th.Tensor:
@@ -462,9 +468,7 @@ class AdversarialImitationMixin:
         n_windows = max(1, self.batch_size // self.sequence_length)
         starts, burn = self._expert_windows(n_windows, length)
         obs, acts, _, _ = self._expert_steps(starts[:, None] + np.arange(length))
-        zeros = LSTMStates.zeros(self.actor.n_lstm_layers, n_windows, self.actor.lstm_hidden_size, self.device)
-        states = self.actor.warm_up(self._expert_prefix(starts, burn, length), th.as_tensor(burn, device=self.device), zeros)
-        return cloning_error(self.actor, obs, acts, states).mean()
+        return cloning_error(self.actor, obs, acts, self._warmed_expert_states(starts, burn).actor).mean()
 
     # ---------------------------------------------------------------- persistence
     def _excluded_save_params(self) -> list[str]:
