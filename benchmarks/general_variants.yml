@@ -217,6 +217,18 @@ slgail:
     ent_coef: 'auto_0.01'
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
+  # AWAC's actor update instead of SAC's (actor_update awac, λ = 1): the clone moves only towards the batch's own
+  # actions (half of them the demonstrations'), weighted by exp(advantage / λ), never along ∂Q/∂a; no BC terms
+  negdist_qflr_awac1_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
 
 sac_gail:
   # --demonstrations: as slgail's
@@ -288,6 +300,16 @@ sac_gail:
     bc_weight: 0.4
     replay_bc_weight: 2.5
     expert_batch_fraction: 0.5
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # AWAC's actor update instead of SAC's (actor_update awac, λ = 1), as slgail/negdist_qflr_awac1_warm_frozen_ls1k_exp50
+  negdist_awac1_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1.0
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}

@@ -36,6 +36,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN
 
+from sb3_slgail.common.advantage_weighted import ATANH_CLIP  # expert actions clipped before atanh in the log-std fit
 from sb3_slgail.common.recurrent_types import LSTMStates
 from sb3_slgail.demonstrations import load_demonstrations
 from sb3_slgail.recurrent_sac.policies import LstmActor
@@ -64,9 +65,6 @@ class BehaviorCloningResult:
     action_std: list[float] | None = None
 
 
-#: expert actions are clipped to ±ATANH_CLIP before ``atanh`` in the log-std fit (a saturated action, ±1, has an
-#: infinite pre-squash value)
-ATANH_CLIP = 0.995
 
 
 def clone_behavior(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import defaultdict
 from contextlib import contextmanager
 from typing import Any, ClassVar, Dict, Iterator, List, Optional, Sequence, Tuple, Type, Union
 
@@ -19,6 +20,7 @@ from stable_baselines3.sac.policies import MultiInputPolicy as SB3MultiInputPoli
 from stable_baselines3.sac.policies import SACPolicy
 
 from sb3_slgail.common import critics
+from sb3_slgail.common.advantage_weighted import advantage_weights, check_actor_update, squashed_log_likelihood
 from sb3_slgail.common.distributions import without_argument_checks
 from sb3_slgail.common.divergence import DivergenceCallback, check_tensor
 
@@ -120,6 +122,10 @@ class SACBase(SAC):
         critic      ½ Σ_k mean (Q_k(s, a) − y)²,  y = r + γ (1 − d)(min_k Q'_k(s', a') − α log π(a'|s')),  a' ~ π(·|s')
         actor       mean(α log π(ã|s) − min_k Q_k(s, ã)),  ã ~ π(·|s)
 
+    With ``actor_update="awac"`` the actor follows the advantage-weighted likelihood of the batch's own actions
+    instead of ∂Q/∂a (:mod:`sb3_slgail.common.advantage_weighted`): ``−mean(w log π(a|s)) + mean(α log π(ã|s))``,
+    ``w = n · softmax((min_k Q_k(s, a) − min_k Q_k(s, ã)) / λ)``, λ = ``advantage_temperature``.
+
     The numbers are SB3's (``tests/test_sac_base_equivalence.py``), computed with less work: Adam optimizers
     left at torch's default use its fused kernel (:func:`prefer_fused_adam`; the only change in the numbers,
     in the last bits), the Polyak update runs on all tensors at once (:func:`polyak_update`), the actor loss
@@ -149,6 +155,9 @@ class SACBase(SAC):
     :param gradient_steps: How many gradient steps to do after each rollout (-1: as many as env steps)
     :param critic_warmup_steps: How many gradient steps, from the first, train the critic only (the actor and the
         entropy coefficient stay as they are; 0: none)
+    :param actor_update: ``"sac"`` (the reparameterised update along ∂Q/∂a) or ``"awac"`` (the advantage-weighted
+        likelihood of the batch's actions, AWAC)
+    :param advantage_temperature: λ of ``"awac"``, in the critic's units (unused by ``"sac"``)
     :param action_noise: Action noise added to the squashed actions (None by default)
     :param replay_buffer_class: Replay buffer class (``None``: SB3's choice for the observation space)
     :param replay_buffer_kwargs: Keyword arguments of the replay buffer
@@ -193,6 +202,8 @@ class SACBase(SAC):
         train_freq: Union[int, Tuple[int, str]] = 1,
         gradient_steps: int = 1,
         critic_warmup_steps: int = 0,
+        actor_update: str = "sac",
+        advantage_temperature: float = 1.0,
         action_noise: Optional[ActionNoise] = None,
         replay_buffer_class: Optional[Type[ReplayBuffer]] = None,
         replay_buffer_kwargs: Optional[Dict[str, Any]] = None,
@@ -214,6 +225,7 @@ class SACBase(SAC):
         check_off_policy_arguments(
             buffer_size, learning_starts, batch_size, tau, gamma, gradient_steps, critic_warmup_steps
         )
+        check_actor_update(actor_update, advantage_temperature, use_sde)
         super().__init__(
             policy,
             env,
@@ -246,6 +258,8 @@ class SACBase(SAC):
         self.qf_learning_rate = qf_learning_rate
         self.ent_coef_learning_rate = ent_coef_learning_rate
         self.critic_warmup_steps = int(critic_warmup_steps)
+        self.actor_update = actor_update
+        self.advantage_temperature = float(advantage_temperature)
         if _init_setup_model:
             self._setup_model()
 
@@ -324,7 +338,7 @@ class SACBase(SAC):
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate(self._optimizers())
-        records: Dict[str, List[float]] = {"actor_loss": [], "critic_loss": [], "ent_coef": [], "ent_coef_loss": []}
+        records: Dict[str, List[float]] = defaultdict(list)
 
         for gradient_step in range(gradient_steps):
             batch = self._sample_replay(batch_size)
@@ -352,7 +366,11 @@ class SACBase(SAC):
         """One SAC update on a flat batch: temperature, critic, actor (SB3's order and losses)."""
         if self.use_sde:
             self.actor.reset_noise()  # log_std may have changed since the last gradient step
-        actions_pi, log_prob = self.actor.action_log_prob(batch.observations)
+        if self.actor_update == "awac":  # SB3's action_log_prob, keeping the distribution's parameters
+            mean_actions, log_std, kwargs = self.actor.get_action_dist_params(batch.observations)
+            actions_pi, log_prob = self.actor.action_dist.log_prob_from_params(mean_actions, log_std, **kwargs)
+        else:
+            actions_pi, log_prob = self.actor.action_log_prob(batch.observations)
         log_prob = log_prob.reshape(-1, 1)
         records: Dict[str, float] = {}
 
@@ -380,9 +398,19 @@ class SACBase(SAC):
 
         if not actor_learns:
             return records
-        with frozen(self._critic_parameters()):
-            min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
-        actor_loss = (ent_coef * log_prob - min_q_pi).mean() + self._actor_regularization(min_q_pi)
+        if self.actor_update == "awac":
+            with th.no_grad():
+                min_q_data = th.cat(self.critic(batch.observations, batch.actions), dim=1).min(dim=1).values
+                min_q_pi = th.cat(self.critic(batch.observations, actions_pi.detach()), dim=1).min(dim=1).values
+            weights = advantage_weights(min_q_data - min_q_pi, self.advantage_temperature)
+            log_likelihood = squashed_log_likelihood(mean_actions, log_std, batch.actions)
+            actor_loss = (ent_coef * log_prob).mean() - (weights * log_likelihood).mean()
+            actor_loss = actor_loss + self._actor_regularization(min_q_data.unsqueeze(1))
+            records["awac_max_weight"] = weights.max().item()  # 1 when all are equal, n for a single step
+        else:
+            with frozen(self._critic_parameters()):
+                min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
+            actor_loss = (ent_coef * log_prob - min_q_pi).mean() + self._actor_regularization(min_q_pi)
         records["actor_loss"] = self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
         return records
 

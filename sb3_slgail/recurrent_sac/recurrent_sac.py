@@ -11,6 +11,7 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
+from sb3_slgail.common.advantage_weighted import advantage_weights, squashed_log_likelihood
 from sb3_slgail.common.recurrent_types import (
     LSTMStates,
     Observations,
@@ -117,6 +118,9 @@ class RecurrentSAC(SACBase):
     :param gradient_steps: How many gradient steps to do after each rollout (-1: as many as env steps)
     :param critic_warmup_steps: How many gradient steps, from the first, train the critic only (the actor and the
         entropy coefficient stay as they are; 0: none)
+    :param actor_update: ``"sac"`` (the reparameterised update along ∂Q/∂a) or ``"awac"`` (the advantage-weighted
+        likelihood of the windows' actions, AWAC: :mod:`sb3_slgail.common.advantage_weighted`)
+    :param advantage_temperature: λ of ``"awac"``, in the critic's units (unused by ``"sac"``)
     :param action_noise: Action noise added to the squashed actions (None by default)
     :param replay_buffer_class: A subclass of ``SequenceReplayBuffer`` (``None``: ``SequenceReplayBuffer``, or
         ``DictSequenceReplayBuffer`` for a ``Dict`` observation space)
@@ -169,6 +173,8 @@ class RecurrentSAC(SACBase):
         train_freq: Union[int, Tuple[int, str]] = 1,
         gradient_steps: int = 1,
         critic_warmup_steps: int = 0,
+        actor_update: str = "sac",
+        advantage_temperature: float = 1.0,
         action_noise: Optional[ActionNoise] = None,
         replay_buffer_class: Optional[Type[SequenceReplayBuffer]] = None,
         replay_buffer_kwargs: Optional[Dict[str, Any]] = None,
@@ -218,6 +224,8 @@ class RecurrentSAC(SACBase):
             train_freq=train_freq,
             gradient_steps=gradient_steps,
             critic_warmup_steps=critic_warmup_steps,
+            actor_update=actor_update,
+            advantage_temperature=advantage_temperature,
             action_noise=action_noise,
             replay_buffer_class=replay_buffer_class,
             replay_buffer_kwargs=replay_buffer_kwargs,
@@ -334,7 +342,14 @@ class RecurrentSAC(SACBase):
         states = self._window_states(batch)
         # o_1 … o_T, o'_T: within a window o'_t = o_{t+1}, so one LSTM pass gives π(·|h_t) and π(·|h_{t+1}).
         history = _observation_history(batch)
-        actions_pi, log_prob, _ = self.actor.action_log_prob(history, states.actor)
+        if self.actor_update == "awac":  # the actor's action_log_prob, keeping the distribution's parameters
+            mean_actions, log_std, _ = self.actor.get_action_dist_params(history, states.actor)
+            shape = mean_actions.shape
+            actions_pi, log_prob = self.actor.action_dist.log_prob_from_params(
+                mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1]))
+            actions_pi, log_prob = actions_pi.reshape(shape), log_prob.reshape(shape[:-1])
+        else:
+            actions_pi, log_prob, _ = self.actor.action_log_prob(history, states.actor)
         records: Dict[str, float] = {}
 
         ent_coef = self._update_ent_coef(log_prob[:, :-1].detach(), batch.mask, records)
@@ -342,7 +357,11 @@ class RecurrentSAC(SACBase):
             batch, history, actions_pi[:, 1:].detach(), log_prob[:, 1:].detach(), ent_coef, states.critic_target
         )
         records["critic_loss"] = self._update_critic(batch, target_q_values, states.critic)
-        if self._actor_learns():
+        if self._actor_learns() and self.actor_update == "awac":
+            records["actor_loss"], records["awac_max_weight"] = self._update_actor_advantage_weighted(
+                batch, mean_actions[:, :-1], log_std[:, :-1], actions_pi[:, :-1], log_prob[:, :-1], ent_coef, states.critic
+            )
+        elif self._actor_learns():
             records["actor_loss"] = self._update_actor(
                 batch, actions_pi[:, :-1], log_prob[:, :-1], ent_coef, states.critic
             )
@@ -417,6 +436,28 @@ class RecurrentSAC(SACBase):
         actor_loss = masked_mean(ent_coef * log_prob - min_q_pi, batch.mask)
         actor_loss = actor_loss + self._actor_regularization(min_q_pi, batch.mask)
         return self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
+
+    def _update_actor_advantage_weighted(
+        self,
+        batch: SequenceReplayBufferSamples,
+        mean_actions: th.Tensor,
+        log_std: th.Tensor,
+        actions_pi: th.Tensor,
+        log_prob: th.Tensor,
+        ent_coef: th.Tensor,
+        critic_states: Optional[LSTMStates],
+    ) -> Tuple[float, float]:
+        """One step on AWAC's ``−mean_t w_t log π(a_t|h_t) + mean_t α log π(ã_t|h_t)`` over the windows' valid steps,
+        ``w = n · softmax((min_k Q_k(s_t, a_t) − min_k Q_k(s_t, ã_t)) / λ)`` (:mod:`sb3_slgail.common.advantage_weighted`);
+        returns the loss and the largest weight."""
+        with th.no_grad():
+            min_q_data = self.critic(batch.observations, batch.actions, critic_states).min(dim=-1).values
+            min_q_pi = self.critic(batch.observations, actions_pi.detach(), critic_states).min(dim=-1).values
+        weights = advantage_weights(min_q_data - min_q_pi, self.advantage_temperature, batch.mask)
+        log_likelihood = squashed_log_likelihood(mean_actions, log_std, batch.actions)
+        actor_loss = masked_mean(ent_coef * log_prob - weights * log_likelihood, batch.mask)
+        actor_loss = actor_loss + self._actor_regularization(min_q_data, batch.mask)
+        return self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss"), weights.max().item()
 
     def learn(
         self: SelfRecurrentSAC,

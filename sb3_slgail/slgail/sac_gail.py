@@ -44,5 +44,6 @@ class SACGAIL(AdversarialImitationMixin, SACBase):
         (RLPD's symmetric sampling, Ball et al. 2023: f = 0.5), rewarded by the discriminator like the
         replay rows (plus ``w`` times their recorded rewards with the hybrid reward); 0 (default): the replay only
     :param kwargs: every other argument of :class:`~sb3_slgail.common.sac_base.SACBase` (SB3's SAC's,
-        plus ``qf_learning_rate``, ``ent_coef_learning_rate`` and ``critic_warmup_steps``)
+        plus ``qf_learning_rate``, ``ent_coef_learning_rate``, ``critic_warmup_steps``, ``actor_update`` and
+        ``advantage_temperature``)
     """
