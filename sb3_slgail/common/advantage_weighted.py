@@ -1,13 +1,13 @@
 """The advantage-weighted actor update (AWAC, Nair et al. 2020, arXiv:2006.09359), SAC's alternative to following ∂Q/∂a.
 
-SAC moves its actor along the critic's action gradient, ``min_k Q_k(s, ã)`` with ã ~ π(·|s) reparameterised:
+SAC moves its actor along the critic's action gradient, ``min_k Q_k(s, ã)`` with ``ã ~ π(·|s)`` reparameterised:
 wherever the critic is wrong off the data, the actor goes there. AWAC's actor instead maximises the
-likelihood of the batch's own actions, each weighted by how much better than the policy it is:
+likelihood of the batch's own actions, each weighted by how much better than the policy it is::
 
     actor loss   −mean_i w_i log π(a_i|s_i) + mean_i α log π(ã_i|s_i),
     A_i = min_k Q_k(s_i, a_i) − min_k Q_k(s_i, ã_i),   w = n · softmax(A / λ) over the batch's n steps
 
-(AWAC's Eq. 9 with the weights normalised over the batch, as its reference implementation, and V(s) estimated
+(AWAC's Eq. 9 with the weights normalised over the batch, as its reference implementation, and ``V(s)`` estimated
 by one sample of the policy). The actor only ever moves towards actions that are in the batch (replay and,
 for GAIL with ``expert_batch_fraction``, demonstrations), so an untrained critic cannot pull a pretrained actor
 away from the data. The second term is SAC's entropy term, kept so that α still sets the policy's entropy
