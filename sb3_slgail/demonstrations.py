@@ -65,7 +65,8 @@ def collect_demonstrations(
     :param deterministic: use the expert's deterministic action
     :param env_wrapper: applied to each env after ``gym.make`` (e.g. a training-start wrapper), as rl-zoo's
         ``env_wrapper``
-    :return: a list of ``imitation.data.types.TrajectoryWithRew`` without infos
+    :return: a list of ``imitation.data.types.TrajectoryWithRew`` without infos; ``terminal`` is ``False`` for an
+        episode cut by a time limit (``truncated``), so its last step bootstraps like any other
     """
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
@@ -81,10 +82,18 @@ def collect_demonstrations(
 
     trajectories = rollout.rollout(
         act, venv, rollout.make_sample_until(min_timesteps=None, min_episodes=n_episodes),
-        rng=np.random.default_rng(seed), unwrap=True, exclude_infos=True, verbose=False,
+        rng=np.random.default_rng(seed), unwrap=True, exclude_infos=False, verbose=False,
     )
     venv.close()
-    return [t.__class__(obs=t.obs, acts=t.acts, infos=None, terminal=t.terminal, rews=t.rews) for t in trajectories[:n_episodes]]
+    return [t.__class__(obs=t.obs, acts=t.acts, infos=None, terminal=_ended_terminal(t), rews=t.rews)
+            for t in trajectories[:n_episodes]]
+
+
+def _ended_terminal(trajectory: Any) -> bool:
+    """Whether an episode of imitation's ``rollout`` ended in a terminal state: imitation marks every episode end
+    terminal, a time-limit truncation too; SB3's VecEnv says which in the last step's ``TimeLimit.truncated``."""
+    last_info = trajectory.infos[-1] if trajectory.infos is not None and len(trajectory.infos) else {}
+    return bool(trajectory.terminal) and not last_info.get("TimeLimit.truncated", False)
 
 
 def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gym.Env | None = None,

@@ -72,6 +72,32 @@ def test_mismatched_env_is_rejected(tmp_path, pendulum_demos):
         load_demonstrations(path, gym.make("PhantomOmniTracking-v0"))
 
 
+class _EndsAtStep(gym.Wrapper):
+    """Pendulum whose episodes *terminate* (not truncate) at step ``n``."""
+
+    def __init__(self, env, n=30):
+        super().__init__(env)
+        self.n, self.t = n, 0
+
+    def reset(self, **kwargs):
+        self.t = 0
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.t += 1
+        return obs, reward, terminated or self.t >= self.n, truncated, info
+
+
+def test_time_limit_ends_are_not_terminal_and_true_ends_are(pendulum_demos):
+    # Pendulum only ever stops at its 200-step time limit: no episode ended in a terminal state
+    assert not any(t.terminal for t in pendulum_demos)
+    assert not flatten_transitions(pendulum_demos)["dones"].any()
+    ended = collect_demonstrations(PendulumExpert(), "Pendulum-v1", n_episodes=2, seed=0, env_wrapper=_EndsAtStep)
+    assert all(t.terminal and len(t.acts) == 30 for t in ended)
+    assert flatten_transitions(ended)["dones"].reshape(2, 30)[:, -1].all()
+
+
 def test_out_of_range_actions_are_rejected(pendulum_demos):
     t = pendulum_demos[0]
     scaled = Trajectory(obs=t.obs, acts=t.acts * 10, infos=None, terminal=True)

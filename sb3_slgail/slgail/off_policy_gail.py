@@ -255,9 +255,9 @@ class AdversarialImitationMixin:
         """``batch`` with ``n`` demonstration steps appended (``n // sequence_length`` windows for the LSTM
         generator), normalised like the replay's and rewarded by the current discriminator.
 
-        Their ``dones`` are the demonstrations' terminal flags; imitation's ``rollout`` marks every episode end
-        terminal, time-limit truncations included, so such an episode's last step does not bootstrap here,
-        while the replay's truncations do."""
+        Their ``dones`` are the demonstrations' terminal flags: false at a time-limit cut for demonstrations
+        recorded by :func:`~sb3_slgail.demonstrations.collect_demonstrations`, so such a last step bootstraps as the
+        replay's truncations do (sets recorded with imitation's ``rollout`` alone mark every episode end terminal)."""
         if self._bc_expert is None:
             self._load_expert()
         expert = self.adversarial.expert
