@@ -229,6 +229,18 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # λ = 5 instead of 1: the critic's advantages on the replay spread over ~6.5 (std at the clone's 10k checkpoint), so
+  # λ = 1 imitates a handful of each batch's actions; λ = 5 weighs many
+  negdist_qflr_awac5_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 5.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
 
 sac_gail:
   # --demonstrations: as slgail's
@@ -306,6 +318,19 @@ sac_gail:
   # AWAC's actor update instead of SAC's (actor_update awac, λ = 1), as slgail/negdist_qflr_awac1_warm_frozen_ls1k_exp50
   negdist_awac1_warm_frozen_ls1k_exp50:
     base: general
+    learning_starts: 1000
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and the hybrid reward r_D + r_env (exp, the demonstrations' recorded reward, w = 1): the env's reward can take the
+  # generator past its expert, the AWAC update keeps it among the batch's actions
+  exp_hybrid_awac1_warm_frozen_ls1k_exp50:
+    base: general
+    env_kwargs: {reward: exp}
+    env_reward_weight: 1.0
     learning_starts: 1000
     expert_batch_fraction: 0.5
     actor_update: awac
