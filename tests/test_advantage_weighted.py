@@ -176,3 +176,15 @@ def test_bad_actor_update_arguments_are_refused(kwargs, message):
 def test_recurrent_sac_refuses_an_unknown_actor_update():
     with pytest.raises(ValueError, match="actor_update"):
         RecurrentSAC("MlpLstmPolicy", "Pendulum-v1", device="cpu", actor_update="awr")
+
+
+def test_recurrent_critic_weighs_the_windows_from_its_own_states():
+    model = RecurrentSAC("MlpLstmPolicy", "Pendulum-v1", learning_starts=50, batch_size=32, sequence_length=8, seed=0,
+                         device="cpu", actor_update="awac", advantage_temperature=1.0,
+                         policy_kwargs=dict(net_arch=[16], lstm_hidden_size=8, enable_critic_lstm=True))
+    before = [p.detach().clone() for p in model.actor.parameters()]
+    model.learn(70)
+    assert any(not th.equal(a, b) for a, b in zip(before, model.actor.parameters()))
+    batch = model.replay_buffer.sample(32)
+    records = model._gradient_step(batch)
+    assert np.isfinite(records["actor_loss"]) and 1.0 <= records["awac_max_weight"] <= 32
