@@ -67,6 +67,18 @@ recurrent_sac:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the same with AWAC's actor update (actor_update awac, λ = 1): does an actor that moves only towards its batch's
+  # actions keep (or improve on) the clone under the env's own reward?
+  neglog_qflr_bc_warm_frozen_ls1k_awac1:
+    base: general
+    env_kwargs: {reward: negative_log}
+    qf_learning_rate: !!float 3e-4
+    learning_starts: 1000
+    actor_update: awac
+    advantage_temperature: 1.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
