@@ -65,8 +65,6 @@ class BehaviorCloningResult:
     action_std: list[float] | None = None
 
 
-
-
 def clone_behavior(
     model: Any,
     demonstrations: str | os.PathLike | Sequence,

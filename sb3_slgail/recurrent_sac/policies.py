@@ -156,12 +156,20 @@ class LstmActor(BasePolicy):
 
     def action_log_prob(self, obs: th.Tensor, lstm_states: LSTMStates) -> Tuple[th.Tensor, th.Tensor, LSTMStates]:
         """Sampled squashed actions ``(n, T, action_dim)``, their log-probabilities ``(n, T)`` and the last state."""
+        actions, log_prob, _, _, states = self.action_log_prob_and_params(obs, lstm_states)
+        return actions, log_prob, states
+
+    def action_log_prob_and_params(
+        self, obs: th.Tensor, lstm_states: LSTMStates
+    ) -> Tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor, LSTMStates]:
+        """:meth:`action_log_prob` with the distribution's mean and log-std ``(n, T, action_dim)`` before the sampled
+        actions' log-probabilities: actions, log-probabilities, mean, log-std, last state."""
         mean_actions, log_std, states = self.get_action_dist_params(obs, lstm_states)
         shape = mean_actions.shape
         actions, log_prob = self.action_dist.log_prob_from_params(
             mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1])
         )
-        return actions.reshape(shape), log_prob.reshape(shape[:-1]), states
+        return actions.reshape(shape), log_prob.reshape(shape[:-1]), mean_actions, log_std, states
 
     def warm_up(self, obs: th.Tensor, lengths: th.Tensor, lstm_states: LSTMStates) -> LSTMStates:
         """Burn-in: the state after the first ``lengths[i]`` observations of each sequence (no gradient)."""

@@ -342,14 +342,7 @@ class RecurrentSAC(SACBase):
         states = self._window_states(batch)
         # o_1 … o_T, o'_T: within a window o'_t = o_{t+1}, so one LSTM pass gives π(·|h_t) and π(·|h_{t+1}).
         history = _observation_history(batch)
-        if self.actor_update == "awac":  # the actor's action_log_prob, keeping the distribution's parameters
-            mean_actions, log_std, _ = self.actor.get_action_dist_params(history, states.actor)
-            shape = mean_actions.shape
-            actions_pi, log_prob = self.actor.action_dist.log_prob_from_params(
-                mean_actions.reshape(-1, shape[-1]), log_std.reshape(-1, shape[-1]))
-            actions_pi, log_prob = actions_pi.reshape(shape), log_prob.reshape(shape[:-1])
-        else:
-            actions_pi, log_prob, _ = self.actor.action_log_prob(history, states.actor)
+        actions_pi, log_prob, mean_actions, log_std, _ = self.actor.action_log_prob_and_params(history, states.actor)
         records: Dict[str, float] = {}
 
         ent_coef = self._update_ent_coef(log_prob[:, :-1].detach(), batch.mask, records)
