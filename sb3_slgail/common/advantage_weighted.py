@@ -17,12 +17,15 @@ imitates only the best actions of each batch, large λ every action alike (behav
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any, Optional, Tuple
 
 import numpy as np
 import torch as th
 
-__all__ = ["ACTOR_UPDATES", "ATANH_CLIP", "advantage_weights", "check_actor_update", "squashed_log_likelihood"]
+__all__ = [
+    "ACTOR_UPDATES", "ATANH_CLIP", "advantage_weighted_terms", "advantage_weights", "check_actor_update",
+    "squashed_log_likelihood",
+]
 
 ACTOR_UPDATES = ("sac", "awac")
 """``actor_update`` values: SAC's reparameterised update, or the advantage-weighted one of this module."""
@@ -66,3 +69,31 @@ def advantage_weights(advantages: th.Tensor, temperature: float, mask: Optional[
         n_valid = scores.numel() if mask is None else (mask > 0).sum()
         weights = th.softmax(scores.reshape(-1), dim=0).reshape(scores.shape) * n_valid
         return weights if mask is None else weights * (mask > 0)
+
+
+def advantage_weighted_terms(
+    q_data: th.Tensor,
+    q_policy: th.Tensor,
+    mean: th.Tensor,
+    log_std: th.Tensor,
+    actions: th.Tensor,
+    log_prob: th.Tensor,
+    ent_coef: th.Tensor,
+    temperature: float,
+    mask: Optional[th.Tensor] = None,
+) -> Tuple[th.Tensor, th.Tensor]:
+    """The module's actor loss per step, ``α log π(ã|s) − w log π(a|s)``, and the weights ``w``; its mean over the
+    (valid) steps is the loss.
+
+    :param q_data: ``min_k Q_k(s, a)`` of the batch's actions (any shape, e.g. ``(n,)`` or windows ``(n, T)``)
+    :param q_policy: ``min_k Q_k(s, ã)`` of the policy's sampled actions, same shape
+    :param mean: the actor's pre-squash mean, ``(*shape, action_dim)``
+    :param log_std: its log-std, same shape
+    :param actions: the batch's actions in [-1, 1], same shape
+    :param log_prob: ``log π(ã|s)`` of the sampled actions, ``shape``
+    :param ent_coef: α
+    :param temperature: λ
+    :param mask: 1 on valid steps (windows' padding: 0), ``shape``
+    """
+    weights = advantage_weights(q_data - q_policy, temperature, mask)
+    return ent_coef * log_prob - weights * squashed_log_likelihood(mean, log_std, actions), weights

@@ -20,7 +20,7 @@ from stable_baselines3.sac.policies import MultiInputPolicy as SB3MultiInputPoli
 from stable_baselines3.sac.policies import SACPolicy
 
 from sb3_slgail.common import critics
-from sb3_slgail.common.advantage_weighted import advantage_weights, check_actor_update, squashed_log_likelihood
+from sb3_slgail.common.advantage_weighted import advantage_weighted_terms, check_actor_update
 from sb3_slgail.common.distributions import without_argument_checks
 from sb3_slgail.common.divergence import DivergenceCallback, check_tensor
 
@@ -366,11 +366,9 @@ class SACBase(SAC):
         """One SAC update on a flat batch: temperature, critic, actor (SB3's order and losses)."""
         if self.use_sde:
             self.actor.reset_noise()  # log_std may have changed since the last gradient step
-        if self.actor_update == "awac":  # SB3's action_log_prob, keeping the distribution's parameters
-            mean_actions, log_std, kwargs = self.actor.get_action_dist_params(batch.observations)
-            actions_pi, log_prob = self.actor.action_dist.log_prob_from_params(mean_actions, log_std, **kwargs)
-        else:
-            actions_pi, log_prob = self.actor.action_log_prob(batch.observations)
+        # SB3's Actor.action_log_prob, keeping the distribution's parameters (AWAC's likelihood needs them)
+        mean_actions, log_std, kwargs = self.actor.get_action_dist_params(batch.observations)
+        actions_pi, log_prob = self.actor.action_dist.log_prob_from_params(mean_actions, log_std, **kwargs)
         log_prob = log_prob.reshape(-1, 1)
         records: Dict[str, float] = {}
 
@@ -402,10 +400,9 @@ class SACBase(SAC):
             with th.no_grad():
                 min_q_data = th.cat(self.critic(batch.observations, batch.actions), dim=1).min(dim=1).values
                 min_q_pi = th.cat(self.critic(batch.observations, actions_pi.detach()), dim=1).min(dim=1).values
-            weights = advantage_weights(min_q_data - min_q_pi, self.advantage_temperature)
-            log_likelihood = squashed_log_likelihood(mean_actions, log_std, batch.actions)
-            actor_loss = (ent_coef * log_prob).mean() - (weights * log_likelihood).mean()
-            actor_loss = actor_loss + self._actor_regularization(min_q_data.unsqueeze(1))
+            terms, weights = advantage_weighted_terms(min_q_data, min_q_pi, mean_actions, log_std, batch.actions,
+                                                      log_prob.reshape(-1), ent_coef, self.advantage_temperature)
+            actor_loss = terms.mean() + self._actor_regularization(min_q_data.unsqueeze(1))
             records["awac_max_weight"] = weights.max().item()  # 1 when all are equal, n for a single step
         else:
             with frozen(self._critic_parameters()):

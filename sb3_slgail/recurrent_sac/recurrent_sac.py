@@ -11,7 +11,7 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
-from sb3_slgail.common.advantage_weighted import advantage_weights, squashed_log_likelihood
+from sb3_slgail.common.advantage_weighted import advantage_weighted_terms
 from sb3_slgail.common.recurrent_types import (
     LSTMStates,
     Observations,
@@ -446,9 +446,9 @@ class RecurrentSAC(SACBase):
         with th.no_grad():
             min_q_data = self.critic(batch.observations, batch.actions, critic_states).min(dim=-1).values
             min_q_pi = self.critic(batch.observations, actions_pi.detach(), critic_states).min(dim=-1).values
-        weights = advantage_weights(min_q_data - min_q_pi, self.advantage_temperature, batch.mask)
-        log_likelihood = squashed_log_likelihood(mean_actions, log_std, batch.actions)
-        actor_loss = masked_mean(ent_coef * log_prob - weights * log_likelihood, batch.mask)
+        terms, weights = advantage_weighted_terms(min_q_data, min_q_pi, mean_actions, log_std, batch.actions, log_prob,
+                                                  ent_coef, self.advantage_temperature, batch.mask)
+        actor_loss = masked_mean(terms, batch.mask)
         actor_loss = actor_loss + self._actor_regularization(min_q_data, batch.mask)
         return self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss"), weights.max().item()
 
