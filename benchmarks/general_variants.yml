@@ -253,6 +253,20 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # as negdist_qflr_awac1_warm_frozen_ls1k_exp50 with the hybrid reward r_D + r_env (exp, the demonstrations'
+  # recorded reward, w = 1): sac_gail/exp_hybrid_awac1_warm_frozen_ls1k_exp50's terms on the LSTM generator
+  exp_hybrid_qflr_awac1_warm_frozen_ls1k_exp50:
+    base: general
+    env_kwargs: {reward: exp}
+    env_reward_weight: 1.0
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
   # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
