@@ -253,6 +253,33 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # as negdist_qflr_awac1_warm_frozen_ls1k_exp50 with no entropy term (α = 0, AWAC's own actor loss and a hard
+  # critic): the squashed Gaussian's entropy pulls every mean action towards 0, α is 0.15-1 under the clone
+  negdist_qflr_awac1_ent0_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    ent_coef: 0.0
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and with the hybrid reward r_D + r_env (exp), as exp_hybrid_qflr_awac1_warm_frozen_ls1k_exp50
+  exp_hybrid_qflr_awac1_ent0_warm_frozen_ls1k_exp50:
+    base: general
+    env_kwargs: {reward: exp}
+    env_reward_weight: 1.0
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    ent_coef: 0.0
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50 with the hybrid reward r_D + r_env (exp, the demonstrations'
   # recorded reward, w = 1): sac_gail/exp_hybrid_awac1_warm_frozen_ls1k_exp50's terms on the LSTM generator
   exp_hybrid_qflr_awac1_warm_frozen_ls1k_exp50:
