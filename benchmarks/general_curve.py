@@ -20,6 +20,7 @@ import json
 import os
 import re
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -55,6 +56,11 @@ def family_means(result: dict, label: str) -> dict[str, list[float]]:
         names = [c["name"] for c in result["cases"] if c["family"] == family]
         out[family] = np.mean([result["agents"][label]["cases"][n]["aae"]["mean"] for n in names], axis=0).tolist()
     return out
+
+
+def curve_title(label: str, width: int = 75) -> str:
+    """The curve figure's title, wrapped at ``width`` characters so that a long label stays inside the figure."""
+    return textwrap.fill(f"{label} on the generalisation suite", width) + "\n(dashed: computed torque, dotted: 3 mm)"
 
 
 def curve(output: Path, label: str) -> dict:
@@ -102,7 +108,7 @@ def curve(output: Path, label: str) -> dict:
         ax.set_yscale("log")
         ax.set_xlabel("training steps (thousands)")
         ax.set_ylabel("AAE, mean of X/Y/Z (mm)")
-        ax.set_title(f"{label} on the generalisation suite\n(dashed: computed torque, dotted: 3 mm)", fontsize=9)
+        ax.set_title(curve_title(label), fontsize=9)
         ax.grid(True, which="both", alpha=0.25)
         ax.legend(fontsize=7)
         fig.savefig(output / "curve.png", dpi=90)

@@ -96,3 +96,11 @@ def test_main_needs_one_wall_offset_per_run_folder(general_curve, tmp_path, caps
         general_curve.main([str(tmp_path / "a"), str(tmp_path / "b"), "--algo", "sac", "--wall-offset", "5",
                             "--output", str(tmp_path / "out")])
     assert "--wall-offset needs one value per run folder (2), got 1" in capsys.readouterr().err
+
+
+def test_a_long_label_wraps_inside_the_curve_title(general_curve):
+    label = "SAC-GAIL from the held MLP clone, AWAC's actor update (λ 1), hybrid reward, half of every batch from demos"
+    lines = general_curve.curve_title(label).splitlines()
+    assert len(lines) >= 3 and all(len(line) <= 75 for line in lines)
+    assert " ".join(lines[:-1]) == f"{label} on the generalisation suite"
+    assert general_curve.curve_title("SAC").splitlines()[0] == "SAC on the generalisation suite"
