@@ -1,0 +1,196 @@
+"""How an agent answers the paper's disturbance (Eq. 26): compensation, effort, joint stops, error over time.
+
+    python benchmarks/disturbance_response.py computed_torque \\
+        recurrent_sac:trained-agents/general/recurrent_sac/seed0 slgail:RUN/rl_model_20000_steps.zip \\
+        --labels "computed torque" "RecurrentSAC" "SL-GAIL 20k" --output benchmarks/results/general/<dir>
+
+Every agent (a spec of ``slgail_paper.agents.load_agent``) runs the paper protocol (Eq. 25 from θ(0) =
+(0.3, 0.3, 0.8), 3000 steps) once in DFENV (seed 0) and in DENV on ``--seeds``. Eq. 26 adds
+τ_d = s·[sin t, cos t, sin t] on a share p of the steps (s = 5 N·m, p = 0.2), after saturation; a controller can
+only cancel its expectation m(t) = p·s·[sin t, cos t, sin t], a bias of up to 1 N·m per joint. Per joint j:
+
+* **compensation gain** g_j = −(β_DENV − β_DFENV), β the least-squares slope of the commanded torque τ_j(t) on
+  m_j(t) (with an intercept) over the episode. The DFENV slope takes out what the reference itself asks for in
+  phase with sin t / cos t. g = 1: the mean disturbance cancelled; g = 0: ignored; g < 0: pushed along with it.
+* mean |τ_j| in DFENV and in DENV (N·m), and the share of DENV steps with τ_j at the torque limit;
+* the share of DENV steps with θ_j on a joint stop (within 1e-6 rad of ``joint_limits``);
+* the DENV tracking error ‖e‖ (mm) per block of ``--block`` steps, mean over the seeds.
+
+Writes ``--output/summary.{json,md}`` and ``summary.png`` (‖e‖ in DENV over time, and τ_1 of DENV minus DFENV
+against −m_1(t), per agent).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from slgail_paper.agents import LoadedAgent, load_agent  # noqa: E402
+from slgail_paper.evaluation import ENVIRONMENTS, Rollout, make_protocol_env, rollout_envs  # noqa: E402
+
+STOP_TOLERANCE = 1e-6
+"""Radians within which a joint counts as on its stop."""
+
+
+def mean_disturbance(times: np.ndarray, probability: float, scale: float) -> np.ndarray:
+    """m(t) = p·s·[sin t, cos t, sin t] (Eq. 26's expectation), shape (T, 3), for the steps' times (s)."""
+    t = np.asarray(times, dtype=np.float64)
+    return probability * scale * np.stack([np.sin(t), np.cos(t), np.sin(t)], axis=-1)
+
+
+def slope(y: np.ndarray, x: np.ndarray) -> float:
+    """Least-squares slope of y on x with an intercept (0 if x does not vary)."""
+    x = np.asarray(x, np.float64) - np.mean(x)
+    y = np.asarray(y, np.float64) - np.mean(y)
+    denominator = float(x @ x)
+    return 0.0 if denominator == 0.0 else float(x @ y) / denominator
+
+
+def compensation_gain(torque_denv: np.ndarray, torque_dfenv: np.ndarray, mean_dist: np.ndarray) -> list[float]:
+    """Per joint, g = −(β(τ_DENV, m) − β(τ_DFENV, m)); ``torque_denv`` may hold several seeds (n, T, 3)."""
+    denv = np.asarray(torque_denv, np.float64).reshape(-1, *np.shape(mean_dist))
+    dfenv = np.asarray(torque_dfenv, np.float64).reshape(-1, *np.shape(mean_dist))
+    gains = []
+    for j in range(np.shape(mean_dist)[-1]):
+        b_denv = np.mean([slope(episode[:, j], mean_dist[:, j]) for episode in denv])
+        b_dfenv = np.mean([slope(episode[:, j], mean_dist[:, j]) for episode in dfenv])
+        gains.append(float(-(b_denv - b_dfenv)))
+    return gains
+
+
+def block_errors(errors: np.ndarray, block: int) -> list[float]:
+    """Mean tracking-error norm (m) per block of ``block`` steps, over the episodes (n, T, 3); a last partial
+    block is kept."""
+    norms = np.linalg.norm(np.asarray(errors, np.float64), axis=-1)  # (n, T)
+    return [float(norms[:, i:i + block].mean()) for i in range(0, norms.shape[1], block)]
+
+
+def _run(agent: LoadedAgent, env: str, seeds: Sequence[int], n_steps: int | None) -> tuple[Rollout, Any]:
+    envs = [make_protocol_env(ENVIRONMENTS[env], agent.env_kwargs) for _ in seeds]
+    plant = envs[0].unwrapped
+    return rollout_envs(agent.policy, envs, seeds, agent.vec_normalize_path, True, n_steps=n_steps), plant
+
+
+def respond(agent: LoadedAgent, seeds: Sequence[int] = (0, 1, 2), block: int = 500,
+            n_steps: int | None = None) -> dict[str, Any]:
+    """One agent's disturbance response (see the module docstring); lengths in m, torques in N·m."""
+    if block < 1:
+        raise ValueError(f"block must be a positive number of steps, got {block!r}")
+    free, _ = _run(agent, "DFENV", (0,), n_steps)
+    disturbed, plant = _run(agent, "DENV", seeds, n_steps)
+    # step k draws Eq. 26 at t = k·dt; the rollout's times are those after each step, (k + 1)·dt
+    m = mean_disturbance(disturbed.times - plant.dt, plant.disturbance_probability, plant.disturbance_scale)
+    lo, hi = plant.joint_limits
+    angles = disturbed.joint_angles
+    on_stop = (angles <= lo + STOP_TOLERANCE) | (angles >= hi - STOP_TOLERANCE)
+    limit = np.asarray(plant.torque_limit, np.float64)
+    # the commanded torque after saturation (info["torque"]), so at the limit means saturated
+    saturated = np.abs(disturbed.torques) >= limit - 1e-9
+    return {
+        "label": agent.label,
+        "source": agent.source,
+        "seeds": [int(s) for s in seeds],
+        "aae_dfenv": np.abs(free.errors).mean(axis=(0, 1)).tolist(),
+        "aae_denv": np.abs(disturbed.errors).mean(axis=(0, 1)).tolist(),
+        "compensation_gain": compensation_gain(disturbed.torques, free.torques, m),
+        "mean_abs_torque_dfenv": np.abs(free.torques).mean(axis=(0, 1)).tolist(),
+        "mean_abs_torque_denv": np.abs(disturbed.torques).mean(axis=(0, 1)).tolist(),
+        "saturated_share_denv": saturated.mean(axis=(0, 1)).tolist(),
+        "joint_stop_share_denv": on_stop.mean(axis=(0, 1)).tolist(),
+        "block": int(block),
+        "error_per_block_denv": block_errors(disturbed.errors, block),
+        "_trace": {"times": disturbed.times.tolist(), "error_norm": np.linalg.norm(disturbed.errors[0], axis=-1).tolist(),
+                   "torque_difference_1": (disturbed.torques[0, :, 0] - free.torques[0, :, 0]).tolist(),
+                   "minus_mean_disturbance_1": (-m[:, 0]).tolist()},
+    }
+
+
+def _fmt(values: Sequence[float], scale: float = 1.0, digits: int = 1) -> str:
+    return " / ".join(f"{v * scale:.{digits}f}" for v in values)
+
+
+def summary_table(results: Sequence[Mapping[str, Any]], command: str) -> str:
+    """The markdown of ``summary.md``."""
+    block = results[0]["block"] if results else 0
+    lines = ["# Disturbance response on the paper protocol", "", f"`{command}`", "",
+             "AAE X / Y / Z (mm); per joint 1 / 2 / 3: compensation gain g (1: the mean of Eq. 26 cancelled, 0: "
+             "ignored), mean |τ| (N·m), share of DENV steps with τ at the limit and with θ on a joint stop; DENV "
+             f"tracking error ‖e‖ (mm) per block of {block} steps, mean over the seeds.", "",
+             "| agent | AAE DFENV | AAE DENV | g | mean abs τ DFENV | mean abs τ DENV | saturated (DENV) | "
+             "on a stop (DENV) | DENV ‖e‖ per block |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        lines.append(f"| {r['label']} | {_fmt(r['aae_dfenv'], 1e3)} | {_fmt(r['aae_denv'], 1e3)} | "
+                     f"{_fmt(r['compensation_gain'], digits=2)} | {_fmt(r['mean_abs_torque_dfenv'], digits=2)} | "
+                     f"{_fmt(r['mean_abs_torque_denv'], digits=2)} | {_fmt(r['saturated_share_denv'], digits=2)} | "
+                     f"{_fmt(r['joint_stop_share_denv'], digits=2)} | {_fmt(r['error_per_block_denv'], 1e3)} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(results: Sequence[Mapping[str, Any]], path: Path) -> Path:
+    """‖e‖ in DENV (seed of the first episode) and τ_1(DENV) − τ_1(DFENV) against −m_1(t), per agent."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 5.0), layout="constrained", sharex=True)
+    for i, r in enumerate(results):
+        trace = r["_trace"]
+        top.plot(trace["times"], np.asarray(trace["error_norm"]) * 1e3, color=f"C{i}", lw=0.7, label=r["label"])
+        # a 1 s moving mean: the disturbance fires on single steps, its expectation is what can be cancelled
+        width = max(1, int(round(1.0 / max(np.diff(trace["times"]).mean(), 1e-9)))) if len(trace["times"]) > 1 else 1
+        smooth = np.convolve(trace["torque_difference_1"], np.ones(width) / width, mode="same")
+        bottom.plot(trace["times"], smooth, color=f"C{i}", lw=0.8)
+    if results:
+        bottom.plot(results[0]["_trace"]["times"], results[0]["_trace"]["minus_mean_disturbance_1"], "k--", lw=0.8,
+                    label="−m₁(t): full compensation")
+    top.set_yscale("log")
+    top.set_ylabel("‖e‖ in DENV (mm)")
+    top.legend(fontsize=7)
+    bottom.set_ylabel("τ₁ DENV − DFENV (N·m, 1 s mean)")
+    bottom.set_xlabel("time (s)")
+    bottom.legend(fontsize=7)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("agents", nargs="+", help="agent specs: computed_torque or ALGO:PATH")
+    parser.add_argument("--labels", nargs="*", default=None, help="one label per agent (default: the spec)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="DENV seeds (the suite's)")
+    parser.add_argument("--block", type=int, default=500, help="steps per block of the error over time")
+    parser.add_argument("--steps", type=int, default=None, help="record only the first N steps (default: all)")
+    parser.add_argument("--output", type=Path, required=True)
+    args = parser.parse_args(argv)
+    labels = args.labels or args.agents
+    if len(labels) != len(args.agents):
+        parser.error(f"--labels needs one label per agent ({len(args.agents)}), got {len(labels)}")
+    if args.block < 1:
+        parser.error(f"--block must be a positive number of steps, got {args.block}")
+    import torch
+
+    torch.set_num_threads(1)
+    results = [respond(load_agent(spec, label), args.seeds, args.block, args.steps)
+               for spec, label in zip(args.agents, labels)]
+    args.output.mkdir(parents=True, exist_ok=True)
+    command = "python benchmarks/disturbance_response.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
+    (args.output / "summary.json").write_text(json.dumps(
+        {"command": command, "results": [{k: v for k, v in r.items() if k != "_trace"} for r in results]}, indent=1))
+    table = summary_table(results, command)
+    (args.output / "summary.md").write_text(table)
+    plot(results, args.output / "summary.png")
+    print(table)
+
+
+if __name__ == "__main__":
+    main()

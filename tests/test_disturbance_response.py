@@ -1,0 +1,93 @@
+"""benchmarks/disturbance_response.py: how an agent answers Eq. 26's disturbance."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from benchmark_scripts import load_benchmark
+from slgail_paper.agents import LoadedAgent
+
+
+@pytest.fixture(scope="module")
+def dr():
+    return load_benchmark("disturbance_response.py", "disturbance_response")
+
+
+class Constant:
+    """A policy that commands the same torque at every step."""
+
+    def __init__(self, torque):
+        self.torque = np.asarray(torque, dtype=np.float32)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.tile(self.torque, (len(obs), 1)), None
+
+
+def test_mean_disturbance_is_eq26_expectation(dr):
+    t = np.array([0.0, np.pi / 2])
+    m = dr.mean_disturbance(t, 0.2, 5.0)
+    np.testing.assert_allclose(m, [[0.0, 1.0, 0.0], [1.0, 0.0, 1.0]], atol=1e-12)
+
+
+def test_compensation_gain_reads_what_was_cancelled(dr):
+    rng = np.random.default_rng(0)
+    m = dr.mean_disturbance(np.arange(0, 30, 0.01), 0.2, 5.0)
+    free = 3.0 * m + 0.01 * rng.standard_normal(m.shape)  # the reference's own torque, in phase with sin t
+    np.testing.assert_allclose(dr.compensation_gain(free - m, free, m), [1, 1, 1], atol=1e-9)
+    np.testing.assert_allclose(dr.compensation_gain(free, free, m), [0, 0, 0], atol=1e-9)
+    half = free - 0.5 * m + 0.01 * rng.standard_normal(m.shape)
+    np.testing.assert_allclose(dr.compensation_gain(np.stack([half, half]), free, m), [0.5] * 3, atol=0.01)
+    np.testing.assert_allclose(dr.compensation_gain(free + m, free, m), [-1, -1, -1], atol=1e-9)
+
+
+def test_slope_of_a_constant_regressor_is_zero(dr):
+    assert dr.slope(np.arange(5.0), np.ones(5)) == 0.0
+    assert dr.slope(2 * np.arange(5.0) + 1, np.arange(5.0)) == pytest.approx(2.0)
+
+
+def test_block_errors_keep_a_partial_block(dr):
+    errors = np.zeros((2, 5, 3))
+    errors[:, :, 0] = [1, 1, 3, 3, 5]
+    assert dr.block_errors(errors, 2) == [1.0, 3.0, 5.0]
+
+
+def test_a_zero_torque_policy_ignores_the_disturbance_and_falls_on_its_stops(dr):
+    r = dr.respond(LoadedAgent(Constant([0, 0, 0]), "zero"), seeds=(0,), n_steps=600)
+    np.testing.assert_allclose(r["compensation_gain"], 0.0, atol=1e-12)
+    assert r["mean_abs_torque_denv"] == [0.0, 0.0, 0.0]
+    assert r["saturated_share_denv"] == [0.0, 0.0, 0.0]
+    assert max(r["joint_stop_share_denv"]) > 0.1  # gravity and the disturbance take the arm to its stops
+    assert len(r["error_per_block_denv"]) == 2  # 600 steps in blocks of 500
+
+
+def test_a_policy_at_the_torque_limit_is_saturated(dr):
+    r = dr.respond(LoadedAgent(Constant([9.0, -9.0, 9.0]), "push"), seeds=(0, 1), n_steps=50, block=10)
+    assert r["saturated_share_denv"] == [1.0, 1.0, 1.0]
+    np.testing.assert_allclose(r["mean_abs_torque_dfenv"], 5.0)
+    assert r["seeds"] == [0, 1] and len(r["error_per_block_denv"]) == 5
+
+
+def test_bad_block_is_refused(dr):
+    with pytest.raises(ValueError, match="block"):
+        dr.respond(LoadedAgent(Constant([0, 0, 0]), "zero"), block=0, n_steps=10)
+
+
+def test_cli_writes_the_summary(dr, tmp_path):
+    out = tmp_path / "out"
+    dr.main(["computed_torque", "--labels", "computed torque", "--seeds", "0", "--steps", "300", "--block", "100",
+             "--output", str(out)])
+    payload = json.loads((out / "summary.json").read_text())
+    (result,) = payload["results"]
+    assert result["label"] == "computed torque" and "_trace" not in result
+    assert all(np.isfinite(result["compensation_gain"]))
+    assert len(result["error_per_block_denv"]) == 3
+    assert "| computed torque |" in (out / "summary.md").read_text()
+    assert (out / "summary.png").stat().st_size > 0
+
+
+def test_cli_wants_one_label_per_agent(dr, tmp_path):
+    with pytest.raises(SystemExit):
+        dr.main(["computed_torque", "computed_torque", "--labels", "one", "--output", str(tmp_path)])
