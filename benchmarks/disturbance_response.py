@@ -14,7 +14,8 @@ only cancel its expectation m(t) = p·s·[sin t, cos t, sin t], a bias of up to 
   phase with sin t / cos t. g = 1: the mean disturbance cancelled; g = 0: ignored; g < 0: pushed along with it.
 * mean |τ_j| in DFENV and in DENV (N·m), and the share of DENV steps with τ_j at the torque limit;
 * the share of DENV steps with θ_j on a joint stop (within 1e-6 rad of ``joint_limits``);
-* the DENV tracking error ‖e‖ (mm) per block of ``--block`` steps, mean over the seeds.
+* the DENV tracking error ‖e‖ (mm) per block of ``--block`` steps, mean over the seeds, and its largest value
+  after the first block (past the start transient: an excursion, the arm pushed off the curve).
 
 Writes ``--output/summary.{json,md}`` and ``summary.png`` (‖e‖ in DENV over time, and τ_1 of DENV minus DFENV
 against −m_1(t), per agent).
@@ -112,6 +113,7 @@ def respond(agent: LoadedAgent, seeds: Sequence[int] = (0, 1, 2), block: int = 5
         "joint_stop_share_denv": on_stop.mean(axis=(0, 1)).tolist(),
         "block": int(block),
         "error_per_block_denv": block_errors(disturbed.errors, block),
+        "max_error_after_first_block_denv": float(np.linalg.norm(disturbed.errors[:, block:], axis=-1).max(initial=0.0)),
         "_trace": {"times": disturbed.times.tolist(), "error_norm": np.linalg.norm(disturbed.errors[0], axis=-1).tolist(),
                    "torque_difference_1": (disturbed.torques[0, :, 0] - free.torques[0, :, 0]).tolist(),
                    "minus_mean_disturbance_1": (-m[:, 0]).tolist()},
@@ -128,20 +130,21 @@ def summary_table(results: Sequence[Mapping[str, Any]], command: str) -> str:
     lines = ["# Disturbance response on the paper protocol", "", f"`{command}`", "",
              "AAE X / Y / Z (mm); per joint 1 / 2 / 3: compensation gain g (1: the mean of Eq. 26 cancelled, 0: "
              "ignored), mean |τ| (N·m), share of DENV steps with τ at the limit and with θ on a joint stop; DENV "
-             f"tracking error ‖e‖ (mm) per block of {block} steps, mean over the seeds.", "",
+             f"tracking error ‖e‖ (mm) per block of {block} steps, mean over the seeds, and its largest value after the first block.", "",
              "| agent | AAE DFENV | AAE DENV | g | mean abs τ DFENV | mean abs τ DENV | saturated (DENV) | "
-             "on a stop (DENV) | DENV ‖e‖ per block |", "|---|---|---|---|---|---|---|---|---|"]
+             "on a stop (DENV) | DENV ‖e‖ per block | DENV largest ‖e‖ after the first block |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         lines.append(f"| {r['label']} | {_fmt(r['aae_dfenv'], 1e3)} | {_fmt(r['aae_denv'], 1e3)} | "
                      f"{_fmt(r['compensation_gain'], digits=2)} | {_fmt(r['mean_abs_torque_dfenv'], digits=2)} | "
                      f"{_fmt(r['mean_abs_torque_denv'], digits=2)} | {_fmt(r['saturated_share_denv'], digits=2)} | "
-                     f"{_fmt(r['joint_stop_share_denv'], digits=2)} | {_fmt(r['error_per_block_denv'], 1e3)} |")
+                     f"{_fmt(r['joint_stop_share_denv'], digits=2)} | {_fmt(r['error_per_block_denv'], 1e3)} | "
+                     f"{r['max_error_after_first_block_denv'] * 1e3:.0f} |")
     return "\n".join(lines) + "\n"
 
 
 def plot(results: Sequence[Mapping[str, Any]], path: Path) -> Path:
     """‖e‖ in DENV (seed of the first episode) and τ_1(DENV) − τ_1(DFENV) against −m_1(t), per agent."""
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 5.0), layout="constrained", sharex=True)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9.5, 5.0), layout="constrained", sharex=True)
     for i, r in enumerate(results):
         trace = r["_trace"]
         top.plot(trace["times"], np.asarray(trace["error_norm"]) * 1e3, color=f"C{i}", lw=0.7, label=r["label"])
@@ -154,10 +157,10 @@ def plot(results: Sequence[Mapping[str, Any]], path: Path) -> Path:
                     label="−m₁(t): full compensation")
     top.set_yscale("log")
     top.set_ylabel("‖e‖ in DENV (mm)")
-    top.legend(fontsize=7)
+    top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     bottom.set_ylabel("τ₁ DENV − DFENV (N·m, 1 s mean)")
     bottom.set_xlabel("time (s)")
-    bottom.legend(fontsize=7)
+    bottom.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path

@@ -61,6 +61,7 @@ def test_a_zero_torque_policy_ignores_the_disturbance_and_falls_on_its_stops(dr)
     assert r["saturated_share_denv"] == [0.0, 0.0, 0.0]
     assert max(r["joint_stop_share_denv"]) > 0.1  # gravity and the disturbance take the arm to its stops
     assert len(r["error_per_block_denv"]) == 2  # 600 steps in blocks of 500
+    assert r["max_error_after_first_block_denv"] >= r["error_per_block_denv"][1] > 0
 
 
 def test_a_policy_at_the_torque_limit_is_saturated(dr):
@@ -68,6 +69,8 @@ def test_a_policy_at_the_torque_limit_is_saturated(dr):
     assert r["saturated_share_denv"] == [1.0, 1.0, 1.0]
     np.testing.assert_allclose(r["mean_abs_torque_dfenv"], 5.0)
     assert r["seeds"] == [0, 1] and len(r["error_per_block_denv"]) == 5
+    # the first episode's steps after the first block are among those the largest is taken over
+    assert r["max_error_after_first_block_denv"] >= max(r["_trace"]["error_norm"][10:]) > 0
 
 
 def test_bad_block_is_refused(dr):
