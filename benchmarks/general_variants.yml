@@ -310,19 +310,31 @@ slgail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
 
 sac_gail:
-  # --demonstrations: as slgail's
-  negdist: {base: general}
+  # --demonstrations: as slgail's. zoo_configs/general/sac_gail.yml is exp_hybrid_awac1_warm_frozen_ls1k_exp50 below
+  # (100k steps); every variant starts from the from-scratch recipe it had before (negdist: the keys the shipped
+  # config adds, reset), so their records stay valid.
+  negdist: &scratch
+    base: general
+    n_timesteps: !!float 1e6
+    env_kwargs: {reward: negative_distance}
+    env_reward_weight: null
+    learning_starts: 5000
+    expert_batch_fraction: null
+    actor_update: null
+    advantage_temperature: null
+    critic_warmup_steps: null
+    callback: null
   # SAC-GAIL from the held clone, as slgail/negdist_qflr_bcreg_warm_frozen: the MLP actor cloned (log-std fitted,
   # statistics frozen), BC term 0.4, critic warm-up 10000
   negdist_bcreg_warm_frozen:
-    base: general
+    <<: *scratch
     bc_weight: 0.4
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and with TD3+BC's term on the replay batch at 2.5 (slgail/negdist_qflr_rbc25_warm_frozen's terms)
   negdist_rbc25_warm_frozen:
-    base: general
+    <<: *scratch
     bc_weight: 0.4
     replay_bc_weight: 2.5
     critic_warmup_steps: 10000
@@ -331,7 +343,7 @@ sac_gail:
   # the same with the clone collecting from the start: learning_starts 1000 instead of 5000 (SB3 acts uniformly at
   # random before learning_starts: a quarter of the replay BC term's targets at 20k were uniform noise)
   negdist_rbc25_warm_frozen_ls1k:
-    base: general
+    <<: *scratch
     learning_starts: 1000
     bc_weight: 0.4
     replay_bc_weight: 2.5
@@ -341,7 +353,7 @@ sac_gail:
   # and half of every generator batch from the demonstrations (expert_batch_fraction 0.5: RLPD's symmetric
   # sampling, the discriminator rewarding those rows too), so the critic learns the expert's actions' values
   negdist_rbc25_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *scratch
     learning_starts: 1000
     bc_weight: 0.4
     replay_bc_weight: 2.5
@@ -351,7 +363,7 @@ sac_gail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # the demonstrations in the batch alone: no behaviour-cloning term on the actor
   negdist_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *scratch
     learning_starts: 1000
     expert_batch_fraction: 0.5
     critic_warmup_steps: 10000
@@ -359,7 +371,7 @@ sac_gail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and LayerNorm critics (policy_kwargs layer_norm: RLPD's critic beside its symmetric sampling)
   negdist_rbc25_warm_frozen_ls1k_exp50_ln:
-    base: general
+    <<: *scratch
     policy_kwargs: "dict(layer_norm=True)"
     learning_starts: 1000
     bc_weight: 0.4
@@ -372,7 +384,7 @@ sac_gail:
   # with (their rows add their recorded rewards), on top of negdist_rbc25_warm_frozen_ls1k_exp50: a millimetre-scale
   # gradient beside the discriminator's, which is nearly flat near the expert
   exp_hybrid_rbc25_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *scratch
     env_kwargs: {reward: exp}
     env_reward_weight: 1.0
     learning_starts: 1000
@@ -384,7 +396,7 @@ sac_gail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # AWAC's actor update instead of SAC's (actor_update awac, λ = 1), as slgail/negdist_qflr_awac1_warm_frozen_ls1k_exp50
   negdist_awac1_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *scratch
     learning_starts: 1000
     expert_batch_fraction: 0.5
     actor_update: awac
@@ -395,7 +407,7 @@ sac_gail:
   # and the hybrid reward r_D + r_env (exp, the demonstrations' recorded reward, w = 1): the env's reward can take the
   # generator past its expert, the AWAC update keeps it among the batch's actions
   exp_hybrid_awac1_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *scratch
     env_kwargs: {reward: exp}
     env_reward_weight: 1.0
     learning_starts: 1000

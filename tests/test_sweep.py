@@ -429,3 +429,18 @@ def test_general_sac_variants_keep_the_divergence_guard(variant):
     names = [c if isinstance(c, str) else next(iter(c))
              for c in sweep.variant_config("sac", variant, GENERAL_VARIANTS, eval_freq=1000)["callback"]]
     assert names[0] == "sb3_slgail.callbacks.DivergenceCallback" and names[-1].endswith("ProtocolEvalCallback")
+
+
+def test_the_packaged_general_sac_gail_is_the_variant_it_was_measured_as():
+    """zoo_configs/general/sac_gail.yml trains what sac_gail/exp_hybrid_awac1_warm_frozen_ls1k_exp50 trained (the
+    shipped agents' runs, `-n 100000`), and the from-scratch variants keep the recipe they were measured with."""
+    packaged = sweep.zoo_entry("sac_gail", base="general")
+    variant = sweep.variant_config("sac_gail", "exp_hybrid_awac1_warm_frozen_ls1k_exp50", GENERAL_VARIANTS, eval_freq=1000)
+    assert variant["callback"][-1] == {"slgail_paper.protocol_callback.ProtocolEvalCallback": {"eval_freq": 1000}}
+    variant["callback"] = variant["callback"][:-1]
+    assert differing_keys(packaged, variant) == ["n_timesteps"]
+    assert (packaged["n_timesteps"], variant["n_timesteps"]) == (1e5, 1e6)
+    scratch = sweep.variant_config("sac_gail", "negdist", GENERAL_VARIANTS, eval_freq=1000)
+    assert scratch["env_kwargs"]["reward"] == "negative_distance" and scratch["learning_starts"] == 5000
+    assert not {"actor_update", "expert_batch_fraction", "critic_warmup_steps", "env_reward_weight"} & set(scratch)
+    assert scratch["callback"] == [{"slgail_paper.protocol_callback.ProtocolEvalCallback": {"eval_freq": 1000}}]
