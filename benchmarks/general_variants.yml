@@ -296,6 +296,19 @@ slgail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
   # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
+  # AWAC with λ = 1000: every weight ~1, so the actor is behaviour-cloned on its mixed batch (half demonstration
+  # windows, half its own replay) and no advantage steers it. If the LSTM clone drifts even so, the drift comes from
+  # fitting its own replay windows, not from the critic
+  negdist_qflr_awac1000_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1000.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
     base: general
     learning_starts: 1000
