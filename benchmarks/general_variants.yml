@@ -309,6 +309,18 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # and without the entropy term (α = 0): the actor then only fits its mixed batch's actions
+  negdist_qflr_awac1000_ent0_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    ent_coef: 0.0
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 1000.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
     base: general
     learning_starts: 1000
