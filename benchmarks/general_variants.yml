@@ -321,6 +321,18 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # between the two: λ 10 with α = 0, the advantage spread over the batch (not onto a few rows) and no entropy term
+  negdist_qflr_awac10_ent0_warm_frozen_ls1k_exp50:
+    base: general
+    learning_starts: 1000
+    qf_learning_rate: !!float 3e-4
+    ent_coef: 0.0
+    expert_batch_fraction: 0.5
+    actor_update: awac
+    advantage_temperature: 10.0
+    critic_warmup_steps: 10000
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
     base: general
     learning_starts: 1000
