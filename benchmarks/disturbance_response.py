@@ -1,7 +1,7 @@
 """How an agent answers the paper's disturbance (Eq. 26): compensation, effort, joint stops, error over time.
 
     python benchmarks/disturbance_response.py computed_torque \\
-        recurrent_sac:trained-agents/general/recurrent_sac/seed0 slgail:RUN/rl_model_20000_steps.zip \\
+        recurrent_sac:trained-agents/general/recurrent_sac/PhantomOmniTracking-v0_1 slgail:RUN/rl_model_20000_steps.zip \\
         --labels "computed torque" "RecurrentSAC" "SL-GAIL 20k" --output benchmarks/results/general/<dir>
 
 Every agent (a spec of ``slgail_paper.agents.load_agent``) runs the paper protocol (Eq. 25 from θ(0) =
@@ -38,6 +38,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from phantom_omni.metrics import tracking_metrics  # noqa: E402
 
 from slgail_paper.agents import LoadedAgent, load_agent  # noqa: E402
 from slgail_paper.evaluation import ENVIRONMENTS, Rollout, make_protocol_env, rollout_envs  # noqa: E402
@@ -79,6 +80,12 @@ def block_errors(errors: np.ndarray, block: int) -> list[float]:
     return [float(norms[:, i:i + block].mean()) for i in range(0, norms.shape[1], block)]
 
 
+def _aae_and_aat(rollout: Rollout) -> tuple[list[float], list[float]]:
+    """AAE and AAT (Eqs. 27, 29) per axis / joint, mean over the rollout's episodes."""
+    metrics = [tracking_metrics(e, t) for e, t in zip(rollout.errors, rollout.torques)]
+    return np.mean([m.aae for m in metrics], 0).tolist(), np.mean([m.aat for m in metrics], 0).tolist()
+
+
 def _run(agent: LoadedAgent, env: str, seeds: Sequence[int], n_steps: int | None) -> tuple[Rollout, Any]:
     envs = [make_protocol_env(ENVIRONMENTS[env], agent.env_kwargs) for _ in seeds]
     plant = envs[0].unwrapped
@@ -100,21 +107,22 @@ def respond(agent: LoadedAgent, seeds: Sequence[int] = (0, 1, 2), block: int = 5
     limit = np.asarray(plant.torque_limit, np.float64)
     # the commanded torque after saturation (info["torque"]), so at the limit means saturated
     saturated = np.abs(disturbed.torques) >= limit - 1e-9
+    (aae_free, aat_free), (aae_disturbed, aat_disturbed) = _aae_and_aat(free), _aae_and_aat(disturbed)
     return {
         "label": agent.label,
         "source": agent.source,
         "seeds": [int(s) for s in seeds],
-        "aae_dfenv": np.abs(free.errors).mean(axis=(0, 1)).tolist(),
-        "aae_denv": np.abs(disturbed.errors).mean(axis=(0, 1)).tolist(),
+        "aae_dfenv": aae_free,
+        "aae_denv": aae_disturbed,
         "compensation_gain": compensation_gain(disturbed.torques, free.torques, m),
-        "mean_abs_torque_dfenv": np.abs(free.torques).mean(axis=(0, 1)).tolist(),
-        "mean_abs_torque_denv": np.abs(disturbed.torques).mean(axis=(0, 1)).tolist(),
+        "mean_abs_torque_dfenv": aat_free,
+        "mean_abs_torque_denv": aat_disturbed,
         "saturated_share_denv": saturated.mean(axis=(0, 1)).tolist(),
         "joint_stop_share_denv": on_stop.mean(axis=(0, 1)).tolist(),
         "block": int(block),
         "error_per_block_denv": block_errors(disturbed.errors, block),
         "max_error_after_first_block_denv": float(np.linalg.norm(disturbed.errors[:, block:], axis=-1).max(initial=0.0)),
-        "_trace": {"times": disturbed.times.tolist(), "error_norm": np.linalg.norm(disturbed.errors[0], axis=-1).tolist(),
+        "_trace": {"times": disturbed.times.tolist(), "dt": float(plant.dt), "error_norm": np.linalg.norm(disturbed.errors[0], axis=-1).tolist(),
                    "torque_difference_1": (disturbed.torques[0, :, 0] - free.torques[0, :, 0]).tolist(),
                    "minus_mean_disturbance_1": (-m[:, 0]).tolist()},
     }
@@ -149,7 +157,7 @@ def plot(results: Sequence[Mapping[str, Any]], path: Path) -> Path:
         trace = r["_trace"]
         top.plot(trace["times"], np.asarray(trace["error_norm"]) * 1e3, color=f"C{i}", lw=0.7, label=r["label"])
         # a 1 s moving mean: the disturbance fires on single steps, its expectation is what can be cancelled
-        width = max(1, int(round(1.0 / max(np.diff(trace["times"]).mean(), 1e-9)))) if len(trace["times"]) > 1 else 1
+        width = max(1, int(round(1.0 / trace["dt"])))
         smooth = np.convolve(trace["torque_difference_1"], np.ones(width) / width, mode="same")
         bottom.plot(trace["times"], smooth, color=f"C{i}", lw=0.8)
     if results:

@@ -294,12 +294,10 @@ slgail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
-  # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
-  # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   # AWAC with λ = 1000: every weight ~1, so the actor is behaviour-cloned on its mixed batch (half demonstration
   # windows, half its own replay) and no advantage steers it. If the LSTM clone drifts even so, the drift comes from
   # fitting its own replay windows, not from the critic
-  negdist_qflr_awac1000_warm_frozen_ls1k_exp50:
+  negdist_qflr_awac1000_warm_frozen_ls1k_exp50: &awac1000
     base: general
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
@@ -310,29 +308,15 @@ slgail:
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and without the entropy term (α = 0): the actor then only fits its mixed batch's actions
-  negdist_qflr_awac1000_ent0_warm_frozen_ls1k_exp50:
-    base: general
-    learning_starts: 1000
-    qf_learning_rate: !!float 3e-4
+  negdist_qflr_awac1000_ent0_warm_frozen_ls1k_exp50: &awac1000_ent0
+    <<: *awac1000
     ent_coef: 0.0
-    expert_batch_fraction: 0.5
-    actor_update: awac
-    advantage_temperature: 1000.0
-    critic_warmup_steps: 10000
-    callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # between the two: λ 10 with α = 0, the advantage spread over the batch (not onto a few rows) and no entropy term
   negdist_qflr_awac10_ent0_warm_frozen_ls1k_exp50:
-    base: general
-    learning_starts: 1000
-    qf_learning_rate: !!float 3e-4
-    ent_coef: 0.0
-    expert_batch_fraction: 0.5
-    actor_update: awac
+    <<: *awac1000_ent0
     advantage_temperature: 10.0
-    critic_warmup_steps: 10000
-    callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
+  # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
     base: general
     learning_starts: 1000
