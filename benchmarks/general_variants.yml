@@ -312,9 +312,18 @@ slgail:
     <<: *awac1000
     ent_coef: 0.0
   # between the two: λ 10 with α = 0, the advantage spread over the batch (not onto a few rows) and no entropy term
-  negdist_qflr_awac10_ent0_warm_frozen_ls1k_exp50:
+  negdist_qflr_awac10_ent0_warm_frozen_ls1k_exp50: &awac10_ent0
     <<: *awac1000_ent0
     advantage_temperature: 10.0
+  # and three quarters of every batch from the demonstrations (12 of the 16 windows) instead of half: the actor's
+  # likelihood fit is anchored on the expert's actions more than on its own replay's
+  negdist_qflr_awac10_ent0_warm_frozen_ls1k_exp75:
+    <<: *awac10_ent0
+    expert_batch_fraction: 0.75
+  # and the actor's learning rate 1e-4 instead of 3e-4 (the critic's stays 3e-4): the clone moves three times slower
+  negdist_qflr_awac10_ent0_alr1e4_warm_frozen_ls1k_exp50:
+    <<: *awac10_ent0
+    learning_rate: !!float 1e-4
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
   # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
