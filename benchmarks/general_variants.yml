@@ -82,31 +82,47 @@ recurrent_sac:
 
 slgail:
   # --demonstrations: computed torque over the task distribution (see zoo_configs/general/slgail.yml)
-  negdist: {base: general}
+  negdist: &slg_scratch
+    base: general
+    n_timesteps: !!float 1e6
+    learning_starts: 5000
+    qf_learning_rate: !!float 3e-3
+    ent_coef: 'auto'
+    expert_batch_fraction: null
+    actor_update: null
+    advantage_temperature: null
+    critic_warmup_steps: null
+    callback: null
   # the critic's learning rate of SAC's (3e-4) instead of the paper recipe's 3e-3
-  negdist_qflr: {base: general, qf_learning_rate: !!float 3e-4}
+  negdist_qflr:
+    <<: *slg_scratch
+    qf_learning_rate: !!float 3e-4
   # the hybrid reward r_D + w · r_env (env_reward_weight w = 1) with the env's reward exp: the discriminator's reward
   # is nearly flat within a few mm of the expert (benchmarks/results/discriminator_sensitivity.md), exp is sharp
   # there; every learning rate 3e-4, as the general RecurrentSAC's recipe (recurrent_sac/exp_qflr)
-  exp_hybrid_qflr: {base: general, env_kwargs: {reward: exp}, env_reward_weight: 1.0, qf_learning_rate: !!float 3e-4}
+  exp_hybrid_qflr:
+    <<: *slg_scratch
+    env_kwargs: {reward: exp}
+    env_reward_weight: 1.0
+    qf_learning_rate: !!float 3e-4
   # the generator's LSTM actor first cloned from the same demonstrations (100 epochs of behaviour cloning,
   # sb3_slgail.callbacks.BehaviorCloningCallback), then SL-GAIL proper; critic learning rate 3e-4
   negdist_qflr_bc:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
   # the same warm start, and a behaviour-cloning term in the generator's actor loss (bc_weight 0.4: TD3+BC's α = 2.5)
   # that keeps it near the expert while critic and discriminator learn
   negdist_qflr_bcreg:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: false, freeze_normalization: false}
   # a behaviour-cloning term six times as strong (2.5, TD3+BC's α = 0.4): the cloning dominates the actor's loss
   negdist_qflr_bcreg25:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 2.5
     callback:
@@ -114,7 +130,7 @@ slgail:
   # the BC term 0.4 and the critic (and discriminator) trained alone on the clone's episodes for its first 10000
   # gradient steps before the actor and the entropy coefficient move
   negdist_qflr_bcreg_warm:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     critic_warmup_steps: 10000
@@ -124,7 +140,7 @@ slgail:
   # and the VecNormalize statistics frozen after the cloning (left running, SL-GAIL's first 10k steps rescale the
   # clone's inputs: the unchanged clone then meets the target in 10 cells of 66, not 64); BC term 0.4, critic warm-up
   negdist_qflr_bcreg_warm_frozen:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     critic_warmup_steps: 10000
@@ -132,7 +148,7 @@ slgail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # the same without the BC term: SL-GAIL proper from the held clone
   negdist_qflr_bc_warm_frozen:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     critic_warmup_steps: 10000
     callback:
@@ -140,7 +156,7 @@ slgail:
   # both with the entropy coefficient starting at 0.01 instead of SB3's 1 (the clone's expert ended at 0.03): at 1
   # the entropy term dominates the soft Q targets and the actor's loss while the clone is fine-tuned
   negdist_qflr_bcreg_warm_frozen_ent:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     critic_warmup_steps: 10000
@@ -148,7 +164,7 @@ slgail:
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   negdist_qflr_bc_warm_frozen_ent:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     critic_warmup_steps: 10000
     ent_coef: 'auto_0.01'
@@ -157,7 +173,7 @@ slgail:
   # the held clone with TD3+BC's term also on the generator's own replay batch (replay_bc_weight): the actor stays
   # among the actions its critic was trained on, off the demonstrations' states too; 0.4 (TD3+BC's α = 2.5) and 2.5
   negdist_qflr_rbc_warm_frozen:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     replay_bc_weight: 0.4
@@ -165,7 +181,7 @@ slgail:
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   negdist_qflr_rbc25_warm_frozen:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     replay_bc_weight: 2.5
@@ -174,7 +190,7 @@ slgail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # the same with the clone collecting from step 1000 (as sac_gail/negdist_rbc25_warm_frozen_ls1k)
   negdist_qflr_rbc25_warm_frozen_ls1k:
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
@@ -185,7 +201,7 @@ slgail:
   # the hybrid reward r_D + w · r_env (w = 1) with the env's reward exp (the demonstrations' own) on top of
   # negdist_qflr_rbc25_warm_frozen_ls1k: a millimetre-scale gradient beside the discriminator's
   exp_hybrid_qflr_rbc25_warm_frozen_ls1k:
-    base: general
+    <<: *slg_scratch
     env_kwargs: {reward: exp}
     env_reward_weight: 1.0
     learning_starts: 1000
@@ -198,7 +214,7 @@ slgail:
   # and half of every generator batch from the demonstrations (expert_batch_fraction 0.5: 8 of the 16 windows,
   # the discriminator rewarding them too), as sac_gail/negdist_rbc25_warm_frozen_ls1k_exp50
   negdist_qflr_rbc25_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
@@ -210,7 +226,7 @@ slgail:
   # and the actor's learning rate 3e-5 instead of 3e-4 (the critic's and α's stay 3e-4): the clone moves ten times
   # slower than its critic learns
   negdist_qflr_rbc25_warm_frozen_ls1k_alr:
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     learning_rate: !!float 3e-5
     qf_learning_rate: !!float 3e-4
@@ -223,7 +239,7 @@ slgail:
   # and the entropy coefficient starting at 0.01 instead of 1 (SB3's 'auto_0.01'): a cloned actor need not be
   # pushed towards maximum entropy while its critic is untrained
   negdist_qflr_bcreg_ent:
-    base: general
+    <<: *slg_scratch
     qf_learning_rate: !!float 3e-4
     bc_weight: 0.4
     ent_coef: 'auto_0.01'
@@ -232,7 +248,7 @@ slgail:
   # AWAC's actor update instead of SAC's (actor_update awac, λ = 1): the clone moves only towards the batch's own
   # actions (half of them the demonstrations'), weighted by exp(advantage / λ), never along ∂Q/∂a; no BC terms
   negdist_qflr_awac1_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
     expert_batch_fraction: 0.5
@@ -244,7 +260,7 @@ slgail:
   # λ = 5 instead of 1: the critic's advantages on the replay spread over ~6.5 (std at the clone's 10k checkpoint), so
   # λ = 1 imitates a handful of each batch's actions; λ = 5 weighs many
   negdist_qflr_awac5_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
     expert_batch_fraction: 0.5
@@ -256,7 +272,7 @@ slgail:
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50 with no entropy term (α = 0, AWAC's own actor loss and a hard
   # critic): the squashed Gaussian's entropy pulls every mean action towards 0, α is 0.15-1 under the clone
   negdist_qflr_awac1_ent0_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
     ent_coef: 0.0
@@ -268,7 +284,7 @@ slgail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and with the hybrid reward r_D + r_env (exp), as exp_hybrid_qflr_awac1_warm_frozen_ls1k_exp50
   exp_hybrid_qflr_awac1_ent0_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *slg_scratch
     env_kwargs: {reward: exp}
     env_reward_weight: 1.0
     learning_starts: 1000
@@ -283,7 +299,7 @@ slgail:
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50 with the hybrid reward r_D + r_env (exp, the demonstrations'
   # recorded reward, w = 1): sac_gail/exp_hybrid_awac1_warm_frozen_ls1k_exp50's terms on the LSTM generator
   exp_hybrid_qflr_awac1_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *slg_scratch
     env_kwargs: {reward: exp}
     env_reward_weight: 1.0
     learning_starts: 1000
@@ -298,7 +314,7 @@ slgail:
   # windows, half its own replay) and no advantage steers it. If the LSTM clone drifts even so, the drift comes from
   # fitting its own replay windows, not from the critic
   negdist_qflr_awac1000_warm_frozen_ls1k_exp50: &awac1000
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
     expert_batch_fraction: 0.5
@@ -327,7 +343,7 @@ slgail:
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
   # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
-    base: general
+    <<: *slg_scratch
     learning_starts: 1000
     qf_learning_rate: !!float 3e-4
     expert_batch_fraction: 0.5
