@@ -444,3 +444,21 @@ def test_the_packaged_general_sac_gail_is_the_variant_it_was_measured_as():
     assert scratch["env_kwargs"]["reward"] == "negative_distance" and scratch["learning_starts"] == 5000
     assert not {"actor_update", "expert_batch_fraction", "critic_warmup_steps", "env_reward_weight"} & set(scratch)
     assert scratch["callback"] == [{"slgail_paper.protocol_callback.ProtocolEvalCallback": {"eval_freq": 1000}}]
+
+
+def test_the_packaged_general_slgail_is_the_variant_it_was_measured_as():
+    """zoo_configs/general/slgail.yml trains what slgail/negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50
+    trained (the shipped agents' runs, `-n 60000`), and the from-scratch variants keep the recipe they were
+    measured with."""
+    packaged = sweep.zoo_entry("slgail", base="general")
+    variant = sweep.variant_config("slgail", "negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50",
+                                   GENERAL_VARIANTS, eval_freq=1000)
+    assert variant["callback"][-1] == {"slgail_paper.protocol_callback.ProtocolEvalCallback": {"eval_freq": 1000}}
+    variant["callback"] = variant["callback"][:-1]
+    assert differing_keys(packaged, variant) == ["n_timesteps"]
+    assert (packaged["n_timesteps"], variant["n_timesteps"]) == (6e4, 1e6)
+    assert packaged["callback"][-1] == {"sb3_slgail.callbacks.FreezeParametersCallback": {"modules": ["actor.lstm"]}}
+    scratch = sweep.variant_config("slgail", "negdist", GENERAL_VARIANTS, eval_freq=1000)
+    assert (scratch["learning_starts"], scratch["qf_learning_rate"], scratch["ent_coef"]) == (5000, 3e-3, "auto")
+    assert not {"actor_update", "expert_batch_fraction", "critic_warmup_steps", "advantage_temperature"} & set(scratch)
+    assert scratch["callback"] == [{"slgail_paper.protocol_callback.ProtocolEvalCallback": {"eval_freq": 1000}}]

@@ -3,21 +3,29 @@
 # random start at rest (mostly far from the curve), the paper's protocol in 10 % of the episodes and the
 # Eq. 26 disturbance in 30 % of them; the held-out reference seeds and starts are never drawn.
 #
-# demonstrations: a general expert's episodes over the same distribution, e.g. the shipped general SAC's
-# (the episodes it trained on; its config.yml names the task distribution):
-#   python -m slgail_paper.demonstrations --agent sac:trained-agents/general/sac/PhantomOmniTracking-v0_1 \
+# The LSTM generator starts as a behaviour clone of the demonstrations (BehaviorCloningCallback: 100 epochs,
+# log-std set to the cloning error, VecNormalize statistics frozen after the cloning), and its LSTM is then held
+# as cloned (FreezeParametersCallback): SL-GAIL fine-tunes the actor's head only, so the hidden states stored in
+# the replay buffer stay the ones the current actor computes. The critic and discriminator learn alone for the
+# first 10000 steps (critic_warmup_steps); the actor then follows AWAC's advantage-weighted likelihood
+# (actor_update: awac, λ = 10) rather than the critic's action gradient, with no entropy term (ent_coef 0: through
+# the tanh squashing it pulls the actor's means towards zero), and half of every generator batch is demonstration
+# windows (expert_batch_fraction). The reward is the discriminator's alone (the env's negative_distance is logged).
+#
+# demonstrations: a general expert's episodes over the same distribution, e.g. the general RecurrentSAC the
+# shipped agents learnt from:
+#   python -m slgail_paper.demonstrations \
+#       --agent recurrent_sac:benchmarks/results/general/experts/recurrent_sac_exp_qflr/PhantomOmniTracking-v0_1 \
 #       --episodes 100 --seed 500 --output demos/general
-# or computed torque's (which acts on the model, not on the observation a policy sees):
-#   python -m slgail_paper.demonstrations --agent computed_torque --env-wrapper '"phantom_omni.wrappers.RandomTasks"' \
-#       --env-kwargs '{"max_episode_steps": 500}' --episodes 40 --output demos/general
 #   python train.py --algo slgail --env PhantomOmniTracking-v0 -conf sb3_slgail/zoo_configs/general/slgail.yml \
 #       --seed 0 --num-threads 1 --save-freq 10000 -f logs/general
 #
-# Learning settings as zoo_configs/slgail.yml (the paper's Table A2, LSTM hidden 128, VecNormalize on
-# observations, gamma 0.98, discriminator lr 1e-3, gradient penalty 10, logit reward). The env reward
-# (negative_distance) is only logged. Not tuned yet.
+# Learning settings otherwise as zoo_configs/slgail.yml (the paper's Table A2, LSTM hidden 128, VecNormalize on
+# observations, gamma 0.98, discriminator lr 1e-3, gradient penalty 10, logit reward); every learning rate 3e-4.
+# What each of these terms does, and the runs without them: benchmarks/results/general/LOG.md.
+
 PhantomOmniTracking-v0: &phantom
-  n_timesteps: !!float 1e6
+  n_timesteps: !!float 6e4
   policy: 'MlpLstmPolicy'
   policy_kwargs: "dict(lstm_hidden_size=128, n_lstm_layers=1)"
   demonstrations: 'demos/general'
@@ -33,24 +41,31 @@ PhantomOmniTracking-v0: &phantom
         disturbance_probability: 0.2
   gamma: 0.98
   learning_rate: !!float 3e-4
-  qf_learning_rate: !!float 3e-3
+  qf_learning_rate: !!float 3e-4
   ent_coef_learning_rate: !!float 3e-4
   tau: 0.005
   buffer_size: 1000000
-  learning_starts: 5000
+  learning_starts: 1000
   batch_size: 256
   sequence_length: 16
   burn_in: 0
   hidden_state_init: 'stored'
   train_freq: 1
   gradient_steps: 1
-  ent_coef: 'auto'
+  ent_coef: 0.0
   disc_learning_rate: !!float 1e-3
   disc_batch_size: 256
   n_disc_updates: 1
   disc_train_freq: 1
   gradient_penalty: 10.0
   reward_form: 'logit'
+  expert_batch_fraction: 0.5
+  actor_update: 'awac'
+  advantage_temperature: 10.0
+  critic_warmup_steps: 10000
+  callback:
+    - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+    - sb3_slgail.callbacks.FreezeParametersCallback: {modules: ['actor.lstm']}
 
 # The wrapper sets the disturbance of every episode, so the disturbed id trains on the same tasks.
 PhantomOmniTrackingDisturbed-v0:
