@@ -348,6 +348,13 @@ slgail:
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
       - sb3_slgail.callbacks.FreezeParametersCallback: {modules: ['actor.lstm']}
+  # the same with SAC's entropy term back (α learnt from 1, SB3's 'auto'): what the entropy term does to the head alone
+  negdist_qflr_awac10_lstmfrozen_warm_frozen_ls1k_exp50:
+    <<: *awac10_ent0
+    ent_coef: 'auto'
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+      - sb3_slgail.callbacks.FreezeParametersCallback: {modules: ['actor.lstm']}
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
   # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
