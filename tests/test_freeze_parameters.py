@@ -32,6 +32,19 @@ def test_the_frozen_lstm_stays_and_the_head_and_critic_learn():
     assert not th.allclose(critic, _vector(model.critic))
 
 
+def test_the_parameters_are_trainable_again_after_the_training():
+    """No hidden state is left on the model: a later learn() without the callback trains the LSTM, and a part that
+    was frozen by the user before stays frozen."""
+    model = _model()
+    model.actor.mu.bias.requires_grad_(False)
+    model.learn(100, callback=FreezeParametersCallback(["actor.lstm", "actor.mu"], verbose=0))
+    assert all(p.requires_grad for p in model.actor.lstm.parameters()) and model.actor.mu.weight.requires_grad
+    assert not model.actor.mu.bias.requires_grad
+    lstm = _vector(model.actor.lstm)
+    model.learn(100, reset_num_timesteps=False)
+    assert not th.allclose(lstm, _vector(model.actor.lstm))
+
+
 def test_without_the_callback_the_lstm_learns():
     """The control of the test above: the same training moves the LSTM."""
     model = _model()

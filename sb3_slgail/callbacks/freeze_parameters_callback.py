@@ -28,7 +28,8 @@ def _resolve(root: nn.Module, path: str) -> nn.Module | nn.Parameter:
 
 class FreezeParametersCallback(BaseCallback):
     """Freeze named parts of ``model.policy`` (``requires_grad = False``) when training starts, fresh or resumed,
-    so that the optimizers leave them as they are and only the rest of the policy learns; e.g. the recurrent
+    so that the optimizers leave them as they are and only the rest of the policy learns, and give them back their
+    ``requires_grad`` when that training ends (as a saved and loaded model has it); e.g. the recurrent
     actor's LSTM after a behaviour-cloning warm start, so that fine-tuning moves only the actor's head and the
     hidden states stored in the replay buffer stay the ones the current actor computes.
 
@@ -51,6 +52,7 @@ class FreezeParametersCallback(BaseCallback):
                              f"got {modules!r}")
         self.modules = list(modules)
         self.n_frozen = 0
+        self._trainable: list[nn.Parameter] = []
 
     def _init_callback(self) -> None:
         for path in self.modules:  # a wrong path fails before any training, not after the warm start
@@ -62,12 +64,19 @@ class FreezeParametersCallback(BaseCallback):
             target = _resolve(self.model.policy, path)
             parameters = [target] if isinstance(target, nn.Parameter) else list(target.parameters())
             for parameter in parameters:
+                if parameter.requires_grad:
+                    self._trainable.append(parameter)
                 parameter.requires_grad_(False)
                 parameter.grad = None
                 self.n_frozen += parameter.numel()
         self.logger.record("train/frozen_parameters", self.n_frozen)
         if self.verbose >= 1:
             print(f"Frozen {self.n_frozen} parameters of the policy: {', '.join(self.modules)}")
+
+    def _on_training_end(self) -> None:
+        for parameter in self._trainable:
+            parameter.requires_grad_(True)
+        self._trainable = []
 
     def _on_step(self) -> bool:
         return True
