@@ -85,6 +85,20 @@ def test_listed_after_behaviour_cloning_it_holds_the_cloned_lstm():
     assert th.equal(snapshot.lstm, _vector(model.actor.lstm))  # and SL-GAIL did not
 
 
+def test_overlapping_paths_count_each_parameter_once():
+    model = _model()
+    callback = FreezeParametersCallback(["actor.lstm", "actor.latent_pi", "actor.lstm.weight_ih_l0"], verbose=0)
+    model.learn(60, callback=callback)
+    assert callback.n_frozen == sum(p.numel() for m in (model.actor.lstm, model.actor.latent_pi) for p in m.parameters())
+
+
+def test_freezing_everything_an_optimizer_trains_is_refused_and_undone():
+    model = _model()
+    with pytest.raises(ValueError, match=r"optimizer of 'actor' nothing to train"):
+        model.learn(60, callback=FreezeParametersCallback(["actor"], verbose=0))
+    assert all(p.requires_grad for p in model.policy.parameters())
+
+
 def test_a_single_parameter_can_be_frozen():
     model = _model()
     bias = model.actor.mu.bias.detach().clone()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
@@ -60,15 +61,26 @@ class FreezeParametersCallback(BaseCallback):
 
     def _on_training_start(self) -> None:
         self.n_frozen = 0
+        seen: set[int] = set()  # overlapping paths ('actor', 'actor.lstm') count each parameter once
         for path in self.modules:
             target = _resolve(self.model.policy, path)
             parameters = [target] if isinstance(target, nn.Parameter) else list(target.parameters())
             for parameter in parameters:
+                if id(parameter) in seen:
+                    continue
+                seen.add(id(parameter))
                 if parameter.requires_grad:
                     self._trainable.append(parameter)
                 parameter.requires_grad_(False)
                 parameter.grad = None
                 self.n_frozen += parameter.numel()
+        idle = [name or type(self.model.policy).__name__ for name, module in self.model.policy.named_modules()
+                if isinstance(getattr(module, "optimizer", None), th.optim.Optimizer)
+                and not any(p.requires_grad for group in module.optimizer.param_groups for p in group["params"])]
+        if idle:
+            self._on_training_end()
+            raise ValueError(f"FreezeParametersCallback: freezing {self.modules} leaves the optimizer of "
+                             f"{', '.join(map(repr, idle))} nothing to train; freeze a part of it, not all of it")
         self.logger.record("train/frozen_parameters", self.n_frozen)
         if self.verbose >= 1:
             print(f"Frozen {self.n_frozen} parameters of the policy: {', '.join(self.modules)}")
