@@ -343,18 +343,15 @@ slgail:
   # and the actor's LSTM frozen after the cloning (sb3_slgail.callbacks.FreezeParametersCallback): only its head
   # (the MLP after the LSTM, the mean and log-std) is fine-tuned, and the hidden states stored in the replay buffer
   # stay the ones the current actor computes
-  negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50:
+  negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50: &awac10_ent0_lstmfrozen
     <<: *awac10_ent0
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
       - sb3_slgail.callbacks.FreezeParametersCallback: {modules: ['actor.lstm']}
   # the same with SAC's entropy term back (α learnt from 1, SB3's 'auto'): what the entropy term does to the head alone
   negdist_qflr_awac10_lstmfrozen_warm_frozen_ls1k_exp50:
-    <<: *awac10_ent0
+    <<: *awac10_ent0_lstmfrozen
     ent_coef: 'auto'
-    callback:
-      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
-      - sb3_slgail.callbacks.FreezeParametersCallback: {modules: ['actor.lstm']}
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
   # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
