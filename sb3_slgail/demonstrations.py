@@ -34,7 +34,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from sb3_slgail.common.vec_normalize import frozen_vec_normalize
 
 __all__ = ["DemonstrationError", "collect_demonstrations", "save_demonstrations", "load_demonstrations",
-           "validate_demonstrations", "flatten_transitions", "META_FILE"]
+           "validate_demonstrations", "flatten_transitions", "demonstration_meta", "recorded_reward_mismatch",
+           "META_FILE"]
 
 META_FILE = "sb3_slgail_meta.json"
 
@@ -163,6 +164,49 @@ def load_demonstrations(source: str | os.PathLike | Sequence, env: gym.Env | Any
         trajectories = [_channel_first(t, getattr(env, "observation_space", None)) for t in trajectories]
     validate_demonstrations(trajectories, env, name=str(source) if isinstance(source, (str, os.PathLike)) else "demonstrations")
     return trajectories
+
+
+def demonstration_meta(source: str | os.PathLike | Sequence) -> dict[str, Any]:
+    """The metadata :func:`save_demonstrations` wrote beside a set (``env_id``, ``env_kwargs``, shapes).
+
+    :param source: a demonstration folder, or a sequence of ``Trajectory`` (which has none)
+    :return: the parsed ``sb3_slgail_meta.json``; ``{}`` for a sequence or a folder saved without one
+    :raises DemonstrationError: the metadata file exists but is not a JSON object
+    """
+    if not isinstance(source, (str, os.PathLike)):
+        return {}
+    path = Path(source) / META_FILE
+    if not path.is_file():
+        return {}
+    try:
+        meta = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise DemonstrationError(f"demonstration metadata {path} is corrupt: {type(exc).__name__}: {exc}") from exc
+    if not isinstance(meta, dict):
+        raise DemonstrationError(f"demonstration metadata {path} holds a {type(meta).__name__}, expected a JSON object")
+    return meta
+
+
+def recorded_reward_mismatch(meta: Mapping[str, Any], env: Any) -> dict[str, tuple[Any, Any]]:
+    """The env options that choose the reward (those whose name contains ``reward``) on which the
+    demonstrations' recording env and ``env`` disagree, as ``{option: (recorded, env's)}``.
+
+    Only options both name are compared: the recording env's from ``meta["env_kwargs"]``, ``env``'s from its
+    ``spec.kwargs`` (what ``gymnasium.make`` was given); a VecEnv's first env stands for all.
+
+    :param meta: :func:`demonstration_meta` of the set
+    :param env: a gym env or SB3 VecEnv (``None``: nothing to compare)
+    """
+    recorded = meta.get("env_kwargs") or {}
+    if env is None or not isinstance(recorded, Mapping):
+        return {}
+    try:
+        spec = env.get_attr("spec", indices=[0])[0] if hasattr(env, "get_attr") else env.spec
+    except Exception:  # an env without a spec (not made by gymnasium.make): nothing to compare
+        return {}
+    current = getattr(spec, "kwargs", None) or {}
+    return {key: (recorded[key], current[key]) for key in sorted(recorded.keys() & current.keys())
+            if "reward" in key and recorded[key] != current[key]}
 
 
 def _channel_first(trajectory: Any, observation_space: Any) -> Any:

@@ -191,3 +191,55 @@ def test_windows_longer_than_every_demonstration_episode_are_refused(demos):
     with pytest.raises(DemonstrationError, match=r"sequence_length \(8\) steps .* the longest episode has 5 steps"):
         _model("SLGAIL", short)
     _model("SLGAIL", short, expert_batch_fraction=0.0)  # the discriminator and the BC term take shorter episodes
+
+
+class _PendulumWithRewardOption(gym.Wrapper):
+    """Pendulum whose constructor takes a ``reward`` option, as the tracking env's does (its value is unused)."""
+
+    def __init__(self, reward: str = "a") -> None:
+        super().__init__(gym.make("Pendulum-v1"))
+
+
+gym.register("RewardOptionPendulum-v0", entry_point=_PendulumWithRewardOption, max_episode_steps=200)
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_hybrid_reward_refuses_demonstrations_recorded_with_another_reward(demos, algo, tmp_path):
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_slgail.demonstrations import save_demonstrations
+
+    path = save_demonstrations(demos, tmp_path / "demos", env_id="RewardOptionPendulum-v0",
+                               env_kwargs={"reward": "b", "max_episode_steps": 200})
+    cls, policy = ALGOS[algo]
+
+    def model(reward, **kwargs):
+        env = make_vec_env("RewardOptionPendulum-v0", env_kwargs={"reward": reward})
+        settings = dict(demonstrations=str(path), buffer_size=1000, learning_starts=50, batch_size=64, seed=0,
+                        policy_kwargs=dict(net_arch=[16]), expert_batch_fraction=0.5)
+        if cls is SLGAIL:
+            settings["sequence_length"] = 8
+        return cls(policy, env, **{**settings, **kwargs})
+
+    with pytest.raises(DemonstrationError, match=r"recorded with reward='b' \(the env's: 'a'\)"):
+        model("a", env_reward_weight=1.0)
+    model("b", env_reward_weight=1.0)  # the same reward
+    model("a")  # the discriminator's reward alone never reads the recorded rewards
+    model("a", env_reward_weight=1.0, expert_batch_fraction=0.0)  # nor does the hybrid on replay rows only
+
+
+def test_demonstration_meta(demos, tmp_path):
+    from sb3_slgail.demonstrations import META_FILE, demonstration_meta, save_demonstrations
+
+    path = save_demonstrations(demos, tmp_path / "demos", env_id="Pendulum-v1", env_kwargs={"g": 9.81})
+    meta = demonstration_meta(path)
+    assert meta["env_id"] == "Pendulum-v1" and meta["env_kwargs"] == {"g": 9.81} and meta["n_trajectories"] == 3
+    assert demonstration_meta(demos) == {}  # a sequence has none
+    (path / META_FILE).unlink()
+    assert demonstration_meta(path) == {}  # a folder saved by imitation alone
+    (path / META_FILE).write_text("{not json")
+    with pytest.raises(DemonstrationError, match=f"{META_FILE} is corrupt"):
+        demonstration_meta(path)
+    (path / META_FILE).write_text("[1, 2]")
+    with pytest.raises(DemonstrationError, match="holds a list, expected a JSON object"):
+        demonstration_meta(path)

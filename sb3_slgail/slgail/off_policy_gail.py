@@ -22,7 +22,13 @@ except ModuleNotFoundError as exc:  # pip cannot install imitation 1.0.1 with it
 
 from sb3_slgail.behavior_cloning import cloning_error
 from sb3_slgail.common.recurrent_types import RecurrentStates
-from sb3_slgail.demonstrations import DemonstrationError, flatten_transitions, load_demonstrations
+from sb3_slgail.demonstrations import (
+    DemonstrationError,
+    demonstration_meta,
+    flatten_transitions,
+    load_demonstrations,
+    recorded_reward_mismatch,
+)
 from sb3_slgail.recurrent_sac.policies import LstmActor, LstmCritic
 from sb3_slgail.recurrent_sac.recurrent_sac import masked_mean
 from sb3_slgail.slgail.adversarial import AdversarialReward, ExpertBatch
@@ -183,6 +189,15 @@ class AdversarialImitationMixin:
             raise DemonstrationError(
                 "expert_batch_fraction with env_reward_weight > 0 gives demonstration steps the hybrid reward, which "
                 "needs their recorded env rewards: these demonstrations have none (record them as TrajectoryWithRew)")
+        if self.expert_batch_fraction and self.env_reward_weight:
+            mismatch = recorded_reward_mismatch(demonstration_meta(self.demonstrations), self.env)
+            if mismatch:
+                options = ", ".join(f"{key}={recorded!r} (the env's: {current!r})"
+                                    for key, (recorded, current) in mismatch.items())
+                raise DemonstrationError(
+                    f"expert_batch_fraction with env_reward_weight > 0 adds the demonstrations' recorded env rewards "
+                    f"to the replay's, but they were recorded with {options}: record the demonstrations with the "
+                    "training env's reward, or train with theirs")
         self.adversarial.expert = flat
         lengths = np.array([len(t.acts) for t in trajectories])
         self._bc_expert = {"starts": np.cumsum(lengths) - lengths, "lengths": lengths}
