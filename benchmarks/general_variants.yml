@@ -352,6 +352,13 @@ slgail:
   negdist_qflr_awac10_lstmfrozen_warm_frozen_ls1k_exp50:
     <<: *awac10_ent0_lstmfrozen
     ent_coef: 'auto'
+  # the shipped recipe with the hybrid reward r_D + r_env (exp, the reward the exp_qflr expert's demonstrations
+  # recorded; w = 1): the env's reward steers the head towards tracking, where the discriminator's alone only pulls
+  # it to the expert's actions
+  exp_hybrid_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50:
+    <<: *awac10_ent0_lstmfrozen
+    env_kwargs: {reward: exp}
+    env_reward_weight: 1.0
   # as negdist_qflr_awac1_warm_frozen_ls1k_exp50, with every window (replay and demonstration) entered from zeros
   # and warmed by the current actor on up to 16 steps before it (burn-in), not from states stored by older actors
   negdist_qflr_awac1_zeros_burnin16_warm_frozen_ls1k_exp50:
