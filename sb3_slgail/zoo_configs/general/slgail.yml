@@ -12,10 +12,10 @@
 # the tanh squashing it pulls the actor's means towards zero), and half of every generator batch is demonstration
 # windows (expert_batch_fraction). The reward is the discriminator's alone (the env's negative_distance is logged).
 #
-# demonstrations: a general expert's episodes over the same distribution, e.g. the general RecurrentSAC the
-# shipped agents learnt from:
+# demonstrations: a general expert's episodes over the same distribution, e.g. those of the general RecurrentSAC
+# (SAC-LSTM) the shipped agents learnt from, trained-agents/general/recurrent_sac's seed 1:
 #   python -m slgail_paper.demonstrations \
-#       --agent recurrent_sac:benchmarks/results/general/experts/recurrent_sac_exp_qflr/PhantomOmniTracking-v0_1 \
+#       --agent recurrent_sac:trained-agents/general/recurrent_sac/PhantomOmniTracking-v0_2 \
 #       --episodes 100 --seed 500 --output demos/general
 #   python train.py --algo slgail --env PhantomOmniTracking-v0 -conf sb3_slgail/zoo_configs/general/slgail.yml \
 #       --seed 0 --num-threads 1 --save-freq 10000 -f logs/general

@@ -2,7 +2,7 @@
 - - - algo
     - slgail
   - - conf_file
-    - /work/runs/logs/slgail_rsac__negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50__seed2/zoo_config.yml
+    - /work/runs/logs/slgail_rsacnl__negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50__seed2/zoo_config.yml
   - - device
     - auto
   - - env
@@ -19,9 +19,9 @@
   - - gym_packages
     - []
   - - hyperparams
-    - demonstrations: /work/runs/demos/general_rsac
+    - demonstrations: /work/runs/demos/general_rsacnl
   - - log_folder
-    - /work/runs/logs/slgail_rsac__negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50__seed2
+    - /work/runs/logs/slgail_rsacnl__negdist_qflr_awac10_ent0_lstmfrozen_warm_frozen_ls1k_exp50__seed2
   - - log_interval
     - -1
   - - max_total_trials

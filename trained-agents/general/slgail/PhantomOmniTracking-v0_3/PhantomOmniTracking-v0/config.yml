@@ -22,7 +22,7 @@
   - - critic_warmup_steps
     - 10000
   - - demonstrations
-    - /work/runs/demos/general_rsac
+    - /work/runs/demos/general_rsacnl
   - - disc_batch_size
     - 256
   - - disc_learning_rate
