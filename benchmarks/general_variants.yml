@@ -471,7 +471,7 @@ sac_gail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
   # and the hybrid reward r_D + r_env (exp, the demonstrations' recorded reward, w = 1): the env's reward can take the
   # generator past its expert, the AWAC update keeps it among the batch's actions
-  exp_hybrid_awac1_warm_frozen_ls1k_exp50:
+  exp_hybrid_awac1_warm_frozen_ls1k_exp50: &sg_exp_hybrid_awac1
     <<: *scratch
     env_kwargs: {reward: exp}
     env_reward_weight: 1.0
@@ -482,3 +482,8 @@ sac_gail:
     critic_warmup_steps: 10000
     callback:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+  # the same with the env reward negative_log: the hybrid reward for demonstrations the negative_log SAC-LSTM
+  # recorded (trained-agents/general/recurrent_sac), whose rows carry that reward
+  neglog_hybrid_awac1_warm_frozen_ls1k_exp50:
+    <<: *sg_exp_hybrid_awac1
+    env_kwargs: {reward: negative_log}
