@@ -200,11 +200,8 @@ def recorded_reward_mismatch(meta: Mapping[str, Any], env: Any) -> dict[str, tup
     recorded = meta.get("env_kwargs") or {}
     if env is None or not isinstance(recorded, Mapping):
         return {}
-    try:
-        spec = env.get_attr("spec", indices=[0])[0] if hasattr(env, "get_attr") else env.spec
-    except Exception:  # an env without a spec (not made by gymnasium.make): nothing to compare
-        return {}
-    current = getattr(spec, "kwargs", None) or {}
+    spec = env.get_attr("spec", indices=[0])[0] if hasattr(env, "get_attr") else getattr(env, "spec", None)
+    current = getattr(spec, "kwargs", None) or {}  # an env not made by gymnasium.make has none: nothing to compare
     return {key: (recorded[key], current[key]) for key in sorted(recorded.keys() & current.keys())
             if "reward" in key and recorded[key] != current[key]}
 

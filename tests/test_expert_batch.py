@@ -243,3 +243,18 @@ def test_demonstration_meta(demos, tmp_path):
     (path / META_FILE).write_text("[1, 2]")
     with pytest.raises(DemonstrationError, match="holds a list, expected a JSON object"):
         demonstration_meta(path)
+
+
+def test_recorded_reward_mismatch_compares_only_reward_options_both_envs_name():
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_slgail.demonstrations import recorded_reward_mismatch
+
+    meta = {"env_kwargs": {"reward": "b", "max_episode_steps": 50}}
+    assert recorded_reward_mismatch(meta, make_vec_env("RewardOptionPendulum-v0", env_kwargs={"reward": "a"})) == {
+        "reward": ("b", "a")}
+    assert recorded_reward_mismatch(meta, gym.make("RewardOptionPendulum-v0", reward="a")) == {"reward": ("b", "a")}
+    assert recorded_reward_mismatch(meta, gym.make("RewardOptionPendulum-v0")) == {}  # the env's default: not named
+    assert recorded_reward_mismatch(meta, _PendulumWithRewardOption(reward="a")) == {}  # made directly: its spec is the inner Pendulum-v1's, which names no reward
+    assert recorded_reward_mismatch({}, gym.make("RewardOptionPendulum-v0", reward="a")) == {}
+    assert recorded_reward_mismatch(meta, None) == {}
