@@ -255,6 +255,7 @@ def test_recorded_reward_mismatch_compares_only_reward_options_both_envs_name():
         "reward": ("b", "a")}
     assert recorded_reward_mismatch(meta, gym.make("RewardOptionPendulum-v0", reward="a")) == {"reward": ("b", "a")}
     assert recorded_reward_mismatch(meta, gym.make("RewardOptionPendulum-v0")) == {}  # the env's default: not named
-    assert recorded_reward_mismatch(meta, _PendulumWithRewardOption(reward="a")) == {}  # made directly: its spec is the inner Pendulum-v1's, which names no reward
+    # made directly, not by gym.make: its spec is the inner Pendulum-v1's, which names no reward
+    assert recorded_reward_mismatch(meta, _PendulumWithRewardOption(reward="a")) == {}
     assert recorded_reward_mismatch({}, gym.make("RewardOptionPendulum-v0", reward="a")) == {}
     assert recorded_reward_mismatch(meta, None) == {}
