@@ -487,3 +487,14 @@ sac_gail:
   neglog_hybrid_awac1_warm_frozen_ls1k_exp50:
     <<: *sg_exp_hybrid_awac1
     env_kwargs: {reward: negative_log}
+  # the shipped SL-GAIL's terms on the MLP generator: the clone's trunk (actor.latent_pi) frozen and only the mean
+  # and log-std layers fine-tuned, AWAC λ 10, α = 0, the discriminator's reward alone
+  negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50:
+    <<: *sg_exp_hybrid_awac1
+    env_kwargs: {reward: negative_distance}
+    env_reward_weight: 0.0
+    ent_coef: 0.0
+    advantage_temperature: 10.0
+    callback:
+      - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
+      - sb3_slgail.callbacks.FreezeParametersCallback: {modules: ['actor.latent_pi']}
