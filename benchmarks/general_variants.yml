@@ -375,14 +375,16 @@ slgail:
       - sb3_slgail.callbacks.BehaviorCloningCallback: {epochs: 100, fit_log_std: true, freeze_normalization: true}
 
 sac_gail:
-  # --demonstrations: as slgail's. zoo_configs/general/sac_gail.yml is exp_hybrid_awac1_warm_frozen_ls1k_exp50 below
-  # (100k steps); every variant starts from the from-scratch recipe it had before (negdist: the keys the shipped
-  # config adds, reset), so their records stay valid.
+  # --demonstrations: as slgail's. zoo_configs/general/sac_gail.yml is negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50
+  # below (60k steps; before it, exp_hybrid_awac1_warm_frozen_ls1k_exp50 at 100k); every variant starts from the
+  # from-scratch recipe it had before (negdist: the keys the shipped config adds or changes, reset), so their records
+  # stay valid.
   negdist: &scratch
     base: general
     n_timesteps: !!float 1e6
     env_kwargs: {reward: negative_distance}
     env_reward_weight: null
+    ent_coef: 'auto'
     learning_starts: 5000
     expert_batch_fraction: null
     actor_update: null

@@ -432,14 +432,21 @@ def test_general_sac_variants_keep_the_divergence_guard(variant):
 
 
 def test_the_packaged_general_sac_gail_is_the_variant_it_was_measured_as():
-    """zoo_configs/general/sac_gail.yml trains what sac_gail/exp_hybrid_awac1_warm_frozen_ls1k_exp50 trained (the
-    shipped agents' runs, `-n 100000`), and the from-scratch variants keep the recipe they were measured with."""
+    """zoo_configs/general/sac_gail.yml trains what sac_gail/negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50
+    trained (the shipped agents' runs, `-n 60000`), and the from-scratch variants keep the recipe they were measured
+    with."""
     packaged = sweep.zoo_entry("sac_gail", base="general")
-    variant = sweep.variant_config("sac_gail", "exp_hybrid_awac1_warm_frozen_ls1k_exp50", GENERAL_VARIANTS, eval_freq=1000)
+    variant = sweep.variant_config("sac_gail", "negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50", GENERAL_VARIANTS,
+                                   eval_freq=1000)
     assert variant["callback"][-1] == {"slgail_paper.protocol_callback.ProtocolEvalCallback": {"eval_freq": 1000}}
     variant["callback"] = variant["callback"][:-1]
+    # the variant sets env_reward_weight 0 explicitly (it derives from the hybrid one); the packaged config omits it
+    assert variant.pop("env_reward_weight") == 0.0 and "env_reward_weight" not in packaged
     assert differing_keys(packaged, variant) == ["n_timesteps"]
-    assert (packaged["n_timesteps"], variant["n_timesteps"]) == (1e5, 1e6)
+    assert (packaged["n_timesteps"], variant["n_timesteps"]) == (6e4, 1e6)
+    assert packaged["callback"][-1] == {"sb3_slgail.callbacks.FreezeParametersCallback": {"modules": ["actor.latent_pi"]}}
+    hybrid = sweep.variant_config("sac_gail", "exp_hybrid_awac1_warm_frozen_ls1k_exp50", GENERAL_VARIANTS, eval_freq=1000)
+    assert (hybrid["env_reward_weight"], hybrid["ent_coef"], hybrid["advantage_temperature"]) == (1.0, "auto", 1.0)
     scratch = sweep.variant_config("sac_gail", "negdist", GENERAL_VARIANTS, eval_freq=1000)
     assert scratch["env_kwargs"]["reward"] == "negative_distance" and scratch["learning_starts"] == 5000
     assert not {"actor_update", "expert_batch_fraction", "critic_warmup_steps", "env_reward_weight"} & set(scratch)

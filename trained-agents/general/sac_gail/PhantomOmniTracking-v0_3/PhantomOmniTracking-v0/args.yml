@@ -2,14 +2,14 @@
 - - - algo
     - sac_gail
   - - conf_file
-    - /work/runs/logs/sac_gail_rsac__exp_hybrid_awac1_warm_frozen_ls1k_exp50__seed2/zoo_config.yml
+    - /work/runs/logs/sac_gail_rsacnl__negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50__seed2/zoo_config.yml
   - - device
     - auto
   - - env
     - PhantomOmniTracking-v0
   - - env_kwargs
     - max_episode_steps: 500
-      reward: exp
+      reward: negative_distance
   - - eval_env_kwargs
     - null
   - - eval_episodes
@@ -19,9 +19,9 @@
   - - gym_packages
     - []
   - - hyperparams
-    - demonstrations: /work/runs/demos/general_rsac
+    - demonstrations: /work/runs/demos/general_rsacnl
   - - log_folder
-    - /work/runs/logs/sac_gail_rsac__exp_hybrid_awac1_warm_frozen_ls1k_exp50__seed2
+    - /work/runs/logs/sac_gail_rsacnl__negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50__seed2
   - - log_interval
     - -1
   - - max_total_trials
@@ -35,7 +35,7 @@
   - - n_startup_trials
     - 10
   - - n_timesteps
-    - 100000
+    - 60000
   - - n_trials
     - 500
   - - no_optim_plots

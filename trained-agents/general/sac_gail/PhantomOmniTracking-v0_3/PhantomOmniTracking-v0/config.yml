@@ -2,7 +2,7 @@
 - - - actor_update
     - awac
   - - advantage_temperature
-    - 1.0
+    - 10.0
   - - batch_size
     - 256
   - - buffer_size
@@ -12,12 +12,15 @@
           epochs: 100
           fit_log_std: true
           freeze_normalization: true
+      - sb3_slgail.callbacks.FreezeParametersCallback:
+          modules:
+          - actor.latent_pi
       - slgail_paper.protocol_callback.ProtocolEvalCallback:
           eval_freq: 10000
   - - critic_warmup_steps
     - 10000
   - - demonstrations
-    - /work/runs/demos/general_rsac
+    - /work/runs/demos/general_rsacnl
   - - disc_batch_size
     - 256
   - - disc_learning_rate
@@ -25,12 +28,12 @@
   - - disc_train_freq
     - 1
   - - ent_coef
-    - auto
+    - 0.0
   - - env_kwargs
     - max_episode_steps: 500
-      reward: exp
+      reward: negative_distance
   - - env_reward_weight
-    - 1.0
+    - 0.0
   - - env_wrapper
     - - phantom_omni.wrappers.RandomTasks:
           disturbance_probability: 0.2
