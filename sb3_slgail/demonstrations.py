@@ -31,6 +31,7 @@ from imitation.data.wrappers import RolloutInfoWrapper
 from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
 from stable_baselines3.common.vec_env import DummyVecEnv
 
+from sb3_slgail.common.env_spec import make_kwargs
 from sb3_slgail.common.vec_normalize import frozen_vec_normalize
 
 __all__ = ["DemonstrationError", "collect_demonstrations", "save_demonstrations", "load_demonstrations",
@@ -198,10 +199,9 @@ def recorded_reward_mismatch(meta: Mapping[str, Any], env: Any) -> dict[str, tup
     :param env: a gym env or SB3 VecEnv (``None``: nothing to compare)
     """
     recorded = meta.get("env_kwargs") or {}
-    if env is None or not isinstance(recorded, Mapping):
+    if not isinstance(recorded, Mapping):
         return {}
-    spec = env.get_attr("spec", indices=[0])[0] if hasattr(env, "get_attr") else getattr(env, "spec", None)
-    current = getattr(spec, "kwargs", None) or {}  # an env not made by gymnasium.make has none: nothing to compare
+    current = make_kwargs(env)  # {} for an env not made by gymnasium.make: nothing to compare
     return {key: (recorded[key], current[key]) for key in sorted(recorded.keys() & current.keys())
             if "reward" in key and recorded[key] != current[key]}
 

@@ -25,6 +25,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from sb3_slgail.common.env_spec import make_kwargs
 from sb3_slgail.files import atomic_write
 from slgail_paper.evaluation import ENVIRONMENTS, evaluate_tracking
 
@@ -100,7 +101,7 @@ class ProtocolEvalCallback(BaseCallback):
         self.start_step = int(self.model.num_timesteps)  # > 0 when resuming a checkpoint
         self._last_eval = self.start_step - self.start_step % self.eval_freq
         if self.env_kwargs is None:
-            self.env_kwargs = self._training_env_kwargs()
+            self.env_kwargs = make_kwargs(self.training_env)  # the time limit is the protocol's
 
     def _on_step(self) -> bool:
         due = self.num_timesteps - self.num_timesteps % self.eval_freq
@@ -136,11 +137,6 @@ class ProtocolEvalCallback(BaseCallback):
             aae = np.round(np.asarray(point["aae"]) * 1e3, 1).tolist()
             print(f"Protocol evaluation at step {point['step']}: DFENV AAE (mm) {aae} ({point['wall_time']:.0f} s)")
         return point
-
-    def _training_env_kwargs(self) -> dict[str, Any]:
-        """The keyword arguments ``gym.make`` got for the training env (the time limit is the protocol's)."""
-        spec = self.training_env.get_attr("spec", [0])[0] if self.training_env is not None else None
-        return dict(getattr(spec, "kwargs", None) or {})
 
     def _write(self, complete: bool = False) -> None:
         if self.log_path is None:

@@ -183,13 +183,14 @@ class AdversarialImitationMixin:
         low, high = self.action_space.low, self.action_space.high
         scaled = self.policy.scale_action(np.clip(flat["acts"], low, high))
         flat["acts"] = scaled.reshape(len(scaled), -1).astype(np.float32)  # (N, action_dim), as SB3's buffers store them
+        hybrid_demonstration_rows = bool(self.expert_batch_fraction and self.env_reward_weight)
         if all(getattr(t, "rews", None) is not None for t in trajectories):
             flat["rews"] = np.concatenate([np.asarray(t.rews, dtype=np.float32) for t in trajectories])
-        elif self.expert_batch_fraction and self.env_reward_weight:
+        elif hybrid_demonstration_rows:
             raise DemonstrationError(
                 "expert_batch_fraction with env_reward_weight > 0 gives demonstration steps the hybrid reward, which "
                 "needs their recorded env rewards: these demonstrations have none (record them as TrajectoryWithRew)")
-        if self.expert_batch_fraction and self.env_reward_weight:
+        if hybrid_demonstration_rows:
             mismatch = recorded_reward_mismatch(demonstration_meta(self.demonstrations), self.env)
             if mismatch:
                 options = ", ".join(f"{key}={recorded!r} (the env's: {current!r})"
