@@ -24,6 +24,8 @@ sac:
   exp_gamma99: {base: general, gamma: 0.99}
   # wider networks: 400-300 (TD3/DDPG's) instead of SB3's 256-256
   exp_net400: {base: general, policy_kwargs: "dict(net_arch=[400, 300])"}
+  # reward negative_log, the general RecurrentSAC's (its log tail kept the far starts' gradient: no joint-limit wait)
+  neglog: {base: general, env_kwargs: {reward: negative_log}}
 
 recurrent_sac:
   # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor and reward negative_log (every
