@@ -14,6 +14,9 @@ only cancel its expectation m(t) = p·s·[sin t, cos t, sin t], a bias of up to 
   phase with sin t / cos t. g = 1: the mean disturbance cancelled; g = 0: ignored; g < 0: pushed along with it.
 * mean |τ_j| in DFENV and in DENV (N·m), and the share of DENV steps with τ_j at the torque limit;
 * the share of DENV steps with θ_j on a joint stop (within 1e-6 rad of ``joint_limits``);
+* in DFENV, the torque rate mean |τ_j(k) − τ_j(k−1)| (N·m per step) and the share of steps at which τ_j reverses
+  its sign: chattering, the deterministic policy switching between opposite torques from step to step, shows as
+  a rate of the order of mean |τ_j| and a reversal share near one half;
 * the DENV tracking error ‖e‖ (mm) per block of ``--block`` steps, mean over the seeds, and its largest value
   after the first block (past the start transient: an excursion, the arm pushed off the curve).
 
@@ -80,6 +83,17 @@ def block_errors(errors: np.ndarray, block: int) -> list[float]:
     return [float(norms[:, i:i + block].mean()) for i in range(0, norms.shape[1], block)]
 
 
+def torque_rate(torques: np.ndarray) -> tuple[list[float], list[float]]:
+    """Per joint, over the episodes (n, T, 3): the mean |τ(k) − τ(k−1)| and the share of steps whose torque has
+    the opposite sign of the step before (a zero torque reverses nothing)."""
+    tau = np.asarray(torques, np.float64)
+    if tau.shape[1] < 2:
+        return [0.0] * tau.shape[-1], [0.0] * tau.shape[-1]
+    rate = np.abs(np.diff(tau, axis=1)).mean(axis=(0, 1))
+    reversals = (tau[:, 1:] * tau[:, :-1] < 0).mean(axis=(0, 1))
+    return rate.tolist(), reversals.tolist()
+
+
 def _aae_and_aat(rollout: Rollout) -> tuple[list[float], list[float]]:
     """AAE and AAT (Eqs. 27, 29) per axis / joint, mean over the rollout's episodes."""
     metrics = [tracking_metrics(e, t) for e, t in zip(rollout.errors, rollout.torques)]
@@ -108,6 +122,7 @@ def respond(agent: LoadedAgent, seeds: Sequence[int] = (0, 1, 2), block: int = 5
     # the commanded torque after saturation (info["torque"]), so at the limit means saturated
     saturated = np.abs(disturbed.torques) >= limit - 1e-9
     (aae_free, aat_free), (aae_disturbed, aat_disturbed) = _aae_and_aat(free), _aae_and_aat(disturbed)
+    rate, reversals = torque_rate(free.torques)
     return {
         "label": agent.label,
         "source": agent.source,
@@ -117,6 +132,8 @@ def respond(agent: LoadedAgent, seeds: Sequence[int] = (0, 1, 2), block: int = 5
         "compensation_gain": compensation_gain(disturbed.torques, free.torques, m),
         "mean_abs_torque_dfenv": aat_free,
         "mean_abs_torque_denv": aat_disturbed,
+        "torque_rate_dfenv": rate,
+        "torque_reversal_share_dfenv": reversals,
         "saturated_share_denv": saturated.mean(axis=(0, 1)).tolist(),
         "joint_stop_share_denv": on_stop.mean(axis=(0, 1)).tolist(),
         "block": int(block),
@@ -137,14 +154,19 @@ def summary_table(results: Sequence[Mapping[str, Any]], command: str) -> str:
     block = results[0]["block"] if results else 0
     lines = ["# Disturbance response on the paper protocol", "", f"`{command}`", "",
              "AAE X / Y / Z (mm); per joint 1 / 2 / 3: compensation gain g (1: the mean of Eq. 26 cancelled, 0: "
-             "ignored), mean |τ| (N·m), share of DENV steps with τ at the limit and with θ on a joint stop; DENV "
+             "ignored), mean |τ| (N·m), in DFENV the torque rate mean |Δτ| (N·m per step) and the share of steps "
+             "reversing τ's sign (chattering: a rate of the order of mean |τ|, reversals near 0.5), the share of DENV "
+             "steps with τ at the limit and with θ on a joint stop; DENV "
              f"tracking error ‖e‖ (mm) per block of {block} steps, mean over the seeds, and its largest value after the first block.", "",
-             "| agent | AAE DFENV | AAE DENV | g | mean abs τ DFENV | mean abs τ DENV | saturated (DENV) | "
-             "on a stop (DENV) | DENV ‖e‖ per block | DENV largest ‖e‖ after the first block |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "| agent | AAE DFENV | AAE DENV | g | mean abs τ DFENV | mean abs τ DENV | mean abs Δτ DFENV | "
+             "τ sign reversals (DFENV) | saturated (DENV) | "
+             "on a stop (DENV) | DENV ‖e‖ per block | DENV largest ‖e‖ after the first block |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         lines.append(f"| {r['label']} | {_fmt(r['aae_dfenv'], 1e3)} | {_fmt(r['aae_denv'], 1e3)} | "
                      f"{_fmt(r['compensation_gain'], digits=2)} | {_fmt(r['mean_abs_torque_dfenv'], digits=2)} | "
-                     f"{_fmt(r['mean_abs_torque_denv'], digits=2)} | {_fmt(r['saturated_share_denv'], digits=2)} | "
+                     f"{_fmt(r['mean_abs_torque_denv'], digits=2)} | {_fmt(r['torque_rate_dfenv'], digits=3)} | "
+                     f"{_fmt(r['torque_reversal_share_dfenv'], digits=2)} | {_fmt(r['saturated_share_denv'], digits=2)} | "
                      f"{_fmt(r['joint_stop_share_denv'], digits=2)} | {_fmt(r['error_per_block_denv'], 1e3)} | "
                      f"{r['max_error_after_first_block_denv'] * 1e3:.0f} |")
     return "\n".join(lines) + "\n"

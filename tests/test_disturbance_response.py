@@ -73,6 +73,36 @@ def test_a_policy_at_the_torque_limit_is_saturated(dr):
     assert r["max_error_after_first_block_denv"] >= max(r["_trace"]["error_norm"][10:]) > 0
 
 
+class Alternating:
+    """A policy that switches between +τ and −τ at every step (chattering)."""
+
+    def __init__(self, torque):
+        self.torque, self.sign = np.asarray(torque, dtype=np.float32), 1.0
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        self.sign = -self.sign
+        return np.tile(self.sign * self.torque, (len(obs), 1)), None
+
+
+def test_torque_rate_and_reversals_tell_chattering_from_a_steady_torque(dr):
+    tau = np.zeros((2, 4, 3))
+    tau[:, :, 0] = [1.0, -1.0, 1.0, -1.0]  # chattering: every step reverses, |Δτ| = 2
+    tau[:, :, 1] = [0.5, 0.5, 0.5, 0.5]  # steady
+    tau[:, :, 2] = [0.0, 1.0, 0.0, -1.0]  # through zero: no reversal counted
+    rate, reversals = dr.torque_rate(tau)
+    np.testing.assert_allclose(rate, [2.0, 0.0, 1.0])
+    np.testing.assert_allclose(reversals, [1.0, 0.0, 0.0])
+    assert dr.torque_rate(tau[:, :1]) == ([0.0] * 3, [0.0] * 3)
+
+
+def test_a_chattering_policy_is_measured_as_one(dr):
+    chatter = dr.respond(LoadedAgent(Alternating([0.3, 0.3, 0.3]), "chatter"), seeds=(0,), n_steps=100, block=50)
+    np.testing.assert_allclose(chatter["torque_rate_dfenv"], 0.6, rtol=1e-6)
+    np.testing.assert_allclose(chatter["torque_reversal_share_dfenv"], 1.0)
+    steady = dr.respond(LoadedAgent(Constant([0.3, 0.3, 0.3]), "steady"), seeds=(0,), n_steps=100, block=50)
+    assert steady["torque_rate_dfenv"] == [0.0] * 3 and steady["torque_reversal_share_dfenv"] == [0.0] * 3
+
+
 def test_bad_block_is_refused(dr):
     with pytest.raises(ValueError, match="block"):
         dr.respond(LoadedAgent(Constant([0, 0, 0]), "zero"), block=0, n_steps=10)
