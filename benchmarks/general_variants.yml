@@ -26,6 +26,15 @@ sac:
   exp_net400: {base: general, policy_kwargs: "dict(net_arch=[400, 300])"}
   # reward negative_log, the general RecurrentSAC's (its log tail kept the far starts' gradient: no joint-limit wait)
   neglog: {base: general, env_kwargs: {reward: negative_log}}
+  # neglog with the reward minus 0.1 x the applied torque's change per step (phantom_omni.wrappers.TorqueRatePenalty):
+  # the general SAC chatters (joint 1's torque reverses on 39-55 % of the steps)
+  neglog_rate01:
+    base: general
+    env_kwargs: {reward: negative_log}
+    env_wrapper:
+      - phantom_omni.wrappers.RandomTasks: {protocol_share: 0.1, near_start_share: 0.3, disturbance_share: 0.3,
+                                            disturbance_probability: 0.2}
+      - phantom_omni.wrappers.TorqueRatePenalty: {weight: 0.1}
 
 recurrent_sac:
   # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor and reward negative_log (every

@@ -144,3 +144,76 @@ def test_class_alone_has_no_time_limit():
         *_, terminated, truncated, info = env.step(np.zeros(3))
         assert not terminated and not truncated
     assert info["time"] == pytest.approx(31.0)
+
+
+class _Alternating:
+    def __init__(self, torque):
+        self.torque, self.sign = np.asarray(torque, float), 1.0
+
+    def __call__(self):
+        self.sign = -self.sign
+        return self.sign * self.torque
+
+
+def _rewards(env, actions, seed=0):
+    env.reset(seed=seed)
+    out = []
+    for action in actions:
+        _, reward, _, _, info = env.step(action)
+        out.append((reward, info))
+    return out
+
+
+def test_torque_rate_penalty_charges_the_change_of_the_applied_torque():
+    from phantom_omni.wrappers import TorqueRatePenalty
+
+    chatter = _Alternating([1.0, -0.5, 0.0])
+    actions = [chatter() for _ in range(4)]
+    plain = _rewards(gym.make(DFENV_ID), actions)
+    shaped = _rewards(TorqueRatePenalty(gym.make(DFENV_ID), weight=0.5), actions)
+    # from rest: |τ(0) − 0| = 1.5 N·m, then every switch |Δτ| = 2 · 1.5 = 3 N·m; τ_max 5 N·m
+    expected = [0.5 * 1.5 / 5] + [0.5 * 3.0 / 5] * 3
+    for (r, _), (r_shaped, info), cost in zip(plain, shaped, expected):
+        assert info["torque_rate_penalty"] == pytest.approx(cost)
+        assert r_shaped == pytest.approx(r - cost)
+    # a constant torque costs only its first step; the observation and the tracking are untouched
+    steady = _rewards(TorqueRatePenalty(gym.make(DFENV_ID), weight=0.5), [np.array([1.0, 0.0, 0.0])] * 3)
+    assert [info["torque_rate_penalty"] for _, info in steady] == pytest.approx([0.1, 0.0, 0.0])
+
+
+def test_torque_rate_penalty_uses_the_saturated_torque_and_restarts_at_rest():
+    from phantom_omni.wrappers import TorqueRatePenalty
+
+    env = TorqueRatePenalty(gym.make(DFENV_ID), weight=1.0)
+    first = _rewards(env, [np.array([50.0, 0.0, 0.0]), np.array([-50.0, 0.0, 0.0])])
+    # saturated at ±5 N·m: 5 from rest, then 10, over τ_max 5
+    assert [info["torque_rate_penalty"] for _, info in first] == pytest.approx([1.0, 2.0])
+    again = _rewards(env, [np.array([50.0, 0.0, 0.0])])
+    assert again[0][1]["torque_rate_penalty"] == pytest.approx(1.0)  # reset forgot the last torque
+
+
+def test_torque_rate_penalty_off_and_bad_weights():
+    from phantom_omni.wrappers import TorqueRatePenalty
+
+    actions = [np.array([0.3, -0.2, 0.1]), np.array([-0.3, 0.2, 0.0])]
+    off = _rewards(TorqueRatePenalty(gym.make(DENV_ID), weight=0.0), actions, seed=3)
+    assert [r for r, _ in off] == [r for r, _ in _rewards(gym.make(DENV_ID), actions, seed=3)]
+    for bad in (-0.1, float("nan"), float("inf"), "0.1", True):
+        with pytest.raises(ValueError, match="weight must be a finite number >= 0"):
+            TorqueRatePenalty(gym.make(DFENV_ID), weight=bad)
+
+
+def test_torque_rate_penalty_composes_with_the_task_distribution_from_zoo_yaml():
+    from rl_zoo3.utils import get_wrapper_class
+
+    from phantom_omni.wrappers import RandomTasks, TorqueRatePenalty
+
+    entry = {"env_wrapper": [{"phantom_omni.wrappers.RandomTasks": {"protocol_share": 0.1}},
+                             {"phantom_omni.wrappers.TorqueRatePenalty": {"weight": 0.2}}]}
+    env = get_wrapper_class(entry)(gym.make(DFENV_ID, max_episode_steps=20))
+    assert isinstance(env, TorqueRatePenalty) and isinstance(env.env, RandomTasks) and env.weight == 0.2
+    again = gym.make(env.spec)
+    assert isinstance(again, TorqueRatePenalty) and again.weight == 0.2
+    a = _rewards(env, [np.array([1.0, 1.0, 1.0])] * 3, seed=4)
+    b = _rewards(again, [np.array([1.0, 1.0, 1.0])] * 3, seed=4)
+    assert [r for r, _ in a] == [r for r, _ in b]

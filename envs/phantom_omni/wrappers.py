@@ -1,4 +1,5 @@
-"""Wrappers that choose each episode's reset options: training curricula and task distributions.
+"""Wrappers for training: curricula and task distributions that choose each episode's reset options, and
+reward shaping.
 
 Each wrapper draws the options of :meth:`PhantomOmniTrackingEnv.reset` from the env's own seeded
 ``np_random`` at every reset, so ``reset(seed=s)`` gives the same sequence of episodes every time.
@@ -16,6 +17,8 @@ usable from rl-zoo's YAML::
   the reference, a share of protocol starts.
 * :class:`RandomTasks` — a general task distribution (:class:`~phantom_omni.tasks.TaskDistribution`):
   random reachable references and starts, the disturbance in a share of the episodes.
+* :class:`TorqueRatePenalty` — the reward minus a cost on the change of the applied torque from step to step,
+  against chattering policies.
 
 :func:`split_legacy_env_kwargs` converts the ``env_kwargs`` of run folders made when these curricula
 were constructor arguments.
@@ -34,7 +37,8 @@ from phantom_omni.env import PROTOCOL_INITIAL_THETA
 from phantom_omni.registration import MAX_EPISODE_STEPS, validate_max_episode_steps
 from phantom_omni.tasks import TaskDistribution
 
-__all__ = ["ResetOptions", "TrainingStarts", "RandomTasks", "split_legacy_env_kwargs", "LEGACY_CURRICULUM_KEYS"]
+__all__ = ["ResetOptions", "TrainingStarts", "RandomTasks", "TorqueRatePenalty", "split_legacy_env_kwargs",
+           "LEGACY_CURRICULUM_KEYS"]
 
 _START_KEYS = ("initial_theta", "start_near_reference")
 
@@ -204,6 +208,43 @@ class RandomTasks(_DrawnOptions):
             raise ValueError(f"RandomTasks.set_distribution: TaskDistribution has no parameter(s) {unknown}")
         self.distribution = dataclasses.replace(self.distribution, **changes)
         return self.distribution
+
+
+class TorqueRatePenalty(gym.Wrapper, gym.utils.RecordConstructorArgs):
+    """The reward minus a cost on how much the applied torque changes from one step to the next.
+
+    r'_t = r_t − w · Σ_j |τ_j(t) − τ_j(t − 1)| / τ_max, with τ the torque the plant applied (``info["torque"]``,
+    after saturation), τ_max the env's ``torque_limit`` and τ(−1) = 0 (the arm starts at rest, unactuated).
+    A policy that switches between opposite torques from step to step (chattering) pays about 2 w |τ| / τ_max
+    per step; a smooth one almost nothing; a start transient's few large changes a bounded amount (at most
+    2 w per joint and step). The penalty is linear, not squared, so that the small fast switching costs more
+    than the few large steps a fast transient needs. The observation is unchanged (Eq. 20): the previous
+    torque is not in it, so the critic learns the cost's expectation given the state, which is what makes
+    the actor's torque a smooth function of the state. ``info["torque_rate_penalty"]`` is the cost subtracted.
+
+    :param env: the environment (the Phantom Omni env or a wrapper of it)
+    :param weight: w ≥ 0; 0 leaves the reward unchanged
+    """
+
+    def __init__(self, env: gym.Env, weight: float = 0.1):
+        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not np.isfinite(weight) or weight < 0:
+            raise ValueError(f"TorqueRatePenalty: weight must be a finite number >= 0, got {weight!r}")
+        gym.utils.RecordConstructorArgs.__init__(self, weight=weight)
+        gym.Wrapper.__init__(self, env)
+        self.weight = float(weight)
+        self._scale = 1.0 / float(env.unwrapped.torque_limit)
+        self._previous = np.zeros(3)
+
+    def reset(self, **kwargs: Any):
+        self._previous = np.zeros(3)
+        return self.env.reset(**kwargs)
+
+    def step(self, action: np.ndarray):
+        observation, reward, terminated, truncated, info = self.env.step(action)
+        torque = np.asarray(info["torque"], dtype=np.float64)
+        penalty = self.weight * self._scale * float(np.abs(torque - self._previous).sum())
+        self._previous = torque.copy()
+        return observation, float(reward) - penalty, terminated, truncated, {**info, "torque_rate_penalty": penalty}
 
 
 # ---------------------------------------------------------------------------------------------- legacy
