@@ -213,9 +213,9 @@ class RandomTasks(_DrawnOptions):
 class TorqueRatePenalty(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """The reward minus a cost on how much the applied torque changes from one step to the next.
 
-    r'_t = r_t − w · Σ_j |τ_j(t) − τ_j(t − 1)| / τ_max, with τ the torque the plant applied (``info["torque"]``,
+    ``r'_t = r_t − w · Σ_j |τ_j(t) − τ_j(t − 1)| / τ_max``, with τ the torque the plant applied (``info["torque"]``,
     after saturation), τ_max the env's ``torque_limit`` and τ(−1) = 0 (the arm starts at rest, unactuated).
-    A policy that switches between opposite torques from step to step (chattering) pays about 2 w |τ| / τ_max
+    A policy that switches between opposite torques ±τ from step to step (chattering) pays about ``2 w |τ| / τ_max``
     per step; a smooth one almost nothing; a start transient's few large changes a bounded amount (at most
     2 w per joint and step). The penalty is linear, not squared, so that the small fast switching costs more
     than the few large steps a fast transient needs. The observation is unchanged (Eq. 20): the previous
