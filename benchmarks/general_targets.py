@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import shlex
 import sys
 from collections import defaultdict
@@ -34,17 +33,15 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from slgail_paper.general_suite import TARGET_FACTOR, TARGET_FLOOR, YARDSTICK, median_over_seeds
+from slgail_paper.general_suite import TARGET_FACTOR, TARGET_FLOOR, YARDSTICK, aae_bound, median_over_seeds
 from slgail_paper.paper import PAPER_RESULTS
+from slgail_paper.plots import split_seed_label
 
 COST_FACTOR = 1.2
 """Issue 22: the general agents' DFENV cells may be at most 20 % worse than the paper-curve agents'."""
 
 CELLS = (("aae", "AAE", ("X", "Y", "Z")), ("rmse", "RMSE", ("X", "Y", "Z")), ("aat", "AAT", ("1", "2", "3")))
 """Table 2's nine DFENV cells: metric key, its name, the axes or joints."""
-
-_SEED_LABEL = re.compile(r"^(?P<algo>.+) \(seed (?P<seed>[^)]+)\)$")
-
 
 def _load(folder: Path, name: str) -> dict:
     path = Path(folder) / name
@@ -70,11 +67,9 @@ def suite_by_algorithm(suite: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     of each algorithm's seeds (:func:`median_over_seeds`), keyed by algorithm."""
     seeds: dict[str, list[tuple[str, str]]] = defaultdict(list)
     for label in suite["agents"]:
-        match = _SEED_LABEL.match(label)
-        if match:
-            seeds[match["algo"]].append((match["seed"], label))
-        elif label != suite["yardstick"]:
-            seeds[label].append(("0", label))
+        if label != suite["yardstick"]:
+            algo, seed = split_seed_label(label)
+            seeds[algo].append((seed or "0", label))
     out = {}
     for algo, pairs in seeds.items():
         singles = [{**suite, "agents": {label: suite["agents"][label], suite["yardstick"]: suite["agents"][suite["yardstick"]]}}
@@ -89,12 +84,11 @@ def suite_check(combined: Mapping[str, Any], algo: str) -> dict[str, Any]:
     yard = combined["agents"][combined["yardstick"]]["cases"]
     misses = []
     for case, flags in median["within_target"].items():
-        for axis, ok in zip("XYZ", flags):
+        bound = aae_bound(yard[case]["aae"]["mean"])
+        for k, (axis, ok) in enumerate(zip("XYZ", flags)):
             if not ok:
-                k = "XYZ".index(axis)
-                bound = max(TARGET_FACTOR * yard[case]["aae"]["mean"][k], TARGET_FLOOR)
                 misses.append({"case": case, "axis": axis, "aae_mm": 1e3 * median["cases"][case]["aae"]["mean"][k],
-                               "bound_mm": 1e3 * bound})
+                               "bound_mm": 1e3 * float(bound[k])})
     cells = sum(len(flags) for flags in median["within_target"].values())
     return {"seeds": combined["combined"]["seeds"], "within": cells - len(misses), "cells": cells, "misses": misses}
 

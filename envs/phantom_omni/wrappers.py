@@ -33,7 +33,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from phantom_omni.env import PROTOCOL_INITIAL_THETA
+from phantom_omni.env import PROTOCOL_INITIAL_THETA, _is_number
 from phantom_omni.registration import MAX_EPISODE_STEPS, validate_max_episode_steps
 from phantom_omni.tasks import TaskDistribution
 
@@ -227,7 +227,7 @@ class TorqueRatePenalty(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """
 
     def __init__(self, env: gym.Env, weight: float = 0.1):
-        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not np.isfinite(weight) or weight < 0:
+        if not (_is_number(weight) and np.isfinite(weight) and weight >= 0):
             raise ValueError(f"TorqueRatePenalty: weight must be a finite number >= 0, got {weight!r}")
         gym.utils.RecordConstructorArgs.__init__(self, weight=weight)
         gym.Wrapper.__init__(self, env)

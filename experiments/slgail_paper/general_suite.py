@@ -61,6 +61,7 @@ __all__ = [
     "run_suite",
     "evaluate_yardstick",
     "ratios",
+    "aae_bound",
     "within_target",
     "learned_agent",
     "cells_within_target",
@@ -180,10 +181,14 @@ def ratios(cases: Mapping[str, Any], yardstick: Mapping[str, Any]) -> dict[str, 
     return out
 
 
+def aae_bound(yardstick_aae: Sequence[float]) -> np.ndarray:
+    """Issue 22's AAE bound per axis for a case (m): max(:data:`TARGET_FACTOR` × the yardstick's AAE, :data:`TARGET_FLOOR`)."""
+    return np.maximum(TARGET_FACTOR * np.asarray(yardstick_aae, float), TARGET_FLOOR)
+
+
 def within_target(cases: Mapping[str, Any], yardstick: Mapping[str, Any]) -> dict[str, list[bool]]:
-    """Per case, per axis: AAE ≤ max(:data:`TARGET_FACTOR` × the yardstick's AAE, :data:`TARGET_FLOOR`)."""
-    return {name: (np.asarray(entry["aae"]["mean"]) <= np.maximum(TARGET_FACTOR * np.asarray(yardstick[name]["aae"]["mean"]),
-                                                                   TARGET_FLOOR)).tolist()
+    """Per case, per axis: AAE ≤ :func:`aae_bound` of the yardstick's AAE."""
+    return {name: (np.asarray(entry["aae"]["mean"]) <= aae_bound(yardstick[name]["aae"]["mean"])).tolist()
             for name, entry in cases.items()}
 
 

@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 
 from slgail_paper.evaluation import Rollout  # noqa: E402
 
-__all__ = ["COLORS", "color", "seed_marker", "plot_learning_curves", "plot_tracking", "plot_dfenv_vs_denv"]
+__all__ = ["COLORS", "color", "seed_marker", "split_seed_label", "plot_learning_curves", "plot_tracking", "plot_dfenv_vs_denv"]
 
 COLORS: dict[str, str] = {
     "SAC": "#1f77b4",
@@ -41,6 +41,12 @@ MEDIAN_MARKER = "*"
 
 SEED_MARKERS = ("o", "^", "v", "D", "P", "X", "<", ">")
 """The marker of each training seed of an algorithm, in the order of its seeds."""
+
+
+def split_seed_label(label: str) -> tuple[str, str | None]:
+    """``("SAC", "1")`` for ``"SAC (seed 1)"``; ``(label, None)`` for any other label (a median's included)."""
+    match = _SEED_LABEL.match(label)
+    return (match["algorithm"], match["seed"]) if match and match["seed"] else (label, None)
 
 
 def _algorithm(label: str) -> str:
