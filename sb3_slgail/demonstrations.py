@@ -31,7 +31,7 @@ from imitation.data.wrappers import RolloutInfoWrapper
 from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from sb3_slgail.common.env_spec import make_kwargs
+from sb3_slgail.common.env_spec import make_kwargs, reward_wrappers, spec_of
 from sb3_slgail.common.vec_normalize import frozen_vec_normalize
 
 __all__ = ["DemonstrationError", "collect_demonstrations", "save_demonstrations", "load_demonstrations",
@@ -104,6 +104,14 @@ def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gy
 
     The folder is written next to ``path`` and renamed into place, so an interrupted save never
     leaves a half-written set under ``path``; an existing set at ``path`` is replaced only then.
+
+    :param trajectories: imitation ``Trajectory`` / ``TrajectoryWithRew`` sequence
+    :param path: the folder to write
+    :param env: the env the set was recorded in, wrappers included (gym env or VecEnv): the set is checked
+        against its spaces, and the wrappers that change its reward (``sb3_slgail.common.env_spec.reward_wrappers``)
+        are recorded in the metadata, so that a training env whose reward differs can be told apart
+    :param env_id: gym id of the recording env (default: ``env``'s)
+    :param env_kwargs: the options the recording env was made with
     """
     import datasets
     from imitation.data import serialize
@@ -131,6 +139,8 @@ def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gy
             "env_id": env_id or (env.spec.id if env is not None and env.spec is not None else None),
             "env_kwargs": dict(env_kwargs or {}),
         }
+        if env is not None:
+            meta["reward_wrappers"] = reward_wrappers(env)
         (tmp / "data" / META_FILE).write_text(json.dumps(meta, indent=1, default=str))
         if target.exists():
             backup = target.with_name(f".{target.name}.old")
@@ -189,21 +199,35 @@ def demonstration_meta(source: str | os.PathLike | Sequence) -> dict[str, Any]:
 
 
 def recorded_reward_mismatch(meta: Mapping[str, Any], env: Any) -> dict[str, tuple[Any, Any]]:
-    """The env options that choose the reward (those whose name contains ``reward``) on which the
-    demonstrations' recording env and ``env`` disagree, as ``{option: (recorded, env's)}``.
+    """Where the demonstrations' recording env and ``env`` choose their reward differently, as
+    ``{what: (recorded, env's)}``.
 
-    Only options both name are compared: the recording env's from ``meta["env_kwargs"]``, ``env``'s from its
-    ``spec.kwargs`` (what ``gymnasium.make`` was given); a VecEnv's first env stands for all.
+    Two things are compared:
+
+    - the env options whose name contains ``reward``, those both name: the recording env's from
+      ``meta["env_kwargs"]``, ``env``'s from its ``spec.kwargs`` (what ``gymnasium.make`` was given);
+    - the wrappers that change the reward (key ``"reward_wrappers"``, lists of ``{"entry_point", "kwargs"}``,
+      see ``sb3_slgail.common.env_spec.reward_wrappers``), when the metadata records them (sets saved with
+      their recording env do) and ``env`` has a spec.
+
+    A VecEnv's first env stands for all.
 
     :param meta: :func:`demonstration_meta` of the set
     :param env: a gym env or SB3 VecEnv (``None``: nothing to compare)
     """
     recorded = meta.get("env_kwargs") or {}
-    if not isinstance(recorded, Mapping):
-        return {}
-    current = make_kwargs(env)  # {} for an env not made by gymnasium.make: nothing to compare
-    return {key: (recorded[key], current[key]) for key in sorted(recorded.keys() & current.keys())
-            if "reward" in key and recorded[key] != current[key]}
+    mismatch: dict[str, tuple[Any, Any]] = {}
+    if isinstance(recorded, Mapping):
+        current = make_kwargs(env)  # {} for an env not made by gymnasium.make: nothing to compare
+        mismatch = {key: (recorded[key], current[key]) for key in sorted(recorded.keys() & current.keys())
+                    if "reward" in key and recorded[key] != current[key]}
+    recorded_wrappers = meta.get("reward_wrappers")
+    if isinstance(recorded_wrappers, list) and spec_of(env) is not None:
+        current_wrappers = reward_wrappers(env)
+        if recorded_wrappers != current_wrappers:
+            mismatch["reward_wrappers"] = (recorded_wrappers, current_wrappers)
+    return mismatch
+
 
 
 def _channel_first(trajectory: Any, observation_space: Any) -> Any:

@@ -200,6 +200,20 @@ def test_computed_torque_demonstrates_the_general_task_distribution(tmp_path):
     assert len(demos) == 3 and not np.allclose(targets[0], targets[1])
 
 
+def test_the_recording_envs_reward_wrappers_are_in_the_sets_metadata(tmp_path):
+    from sb3_slgail.demonstrations import demonstration_meta
+    from slgail_paper.demonstrations import main
+
+    wrappers = '[{"phantom_omni.wrappers.RandomTasks": {}}, {"phantom_omni.wrappers.TorqueRatePenalty": {"weight": 0.3}}]'
+    main(["--agent", "computed_torque", "--episodes", "1", "--env-kwargs", '{"max_episode_steps": 10}',
+          "--env-wrapper", wrappers, "--output", str(tmp_path / "ct")])
+    assert demonstration_meta(tmp_path / "ct")["reward_wrappers"] == [
+        {"entry_point": "phantom_omni.wrappers:TorqueRatePenalty", "kwargs": {"weight": 0.3}}]
+    main(["--agent", "computed_torque", "--episodes", "1", "--env-kwargs", '{"max_episode_steps": 10}',
+          "--env-wrapper", "null", "--output", str(tmp_path / "plain")])
+    assert demonstration_meta(tmp_path / "plain")["reward_wrappers"] == []
+
+
 def test_a_wrapper_that_does_not_exist_is_one_line(tmp_path, capsys):
     from slgail_paper.demonstrations import main
 

@@ -259,3 +259,83 @@ def test_recorded_reward_mismatch_compares_only_reward_options_both_envs_name():
     assert recorded_reward_mismatch(meta, _PendulumWithRewardOption(reward="a")) == {}
     assert recorded_reward_mismatch({}, gym.make("RewardOptionPendulum-v0", reward="a")) == {}
     assert recorded_reward_mismatch(meta, None) == {}
+
+
+class _ScaledReward(gym.RewardWrapper, gym.utils.RecordConstructorArgs):
+    """A reward-changing wrapper (gymnasium's RewardWrapper) whose constructor arguments the spec records."""
+
+    def __init__(self, env: gym.Env, scale: float = 2.0) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, scale=scale)
+        gym.RewardWrapper.__init__(self, env)
+        self.scale = scale
+
+    def reward(self, reward):
+        return self.scale * reward
+
+
+class _MarkedRewardChange(gym.Wrapper):
+    """Changes the reward in ``step`` (not a RewardWrapper): says so with ``changes_reward``."""
+
+    changes_reward = True
+
+
+class _ObservationOnly(gym.ObservationWrapper):
+    def observation(self, observation):
+        return observation
+
+
+def test_reward_wrappers_are_the_reward_changing_wrappers_innermost_first():
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_slgail.common.env_spec import reward_wrappers
+
+    module = __name__
+    env = _MarkedRewardChange(_ObservationOnly(_ScaledReward(gym.make("Pendulum-v1"), scale=3.0)))
+    assert reward_wrappers(env) == [{"entry_point": f"{module}:_ScaledReward", "kwargs": {"scale": 3.0}},
+                                    {"entry_point": f"{module}:_MarkedRewardChange", "kwargs": None}]
+    assert reward_wrappers(gym.make("Pendulum-v1")) == [] and reward_wrappers(None) == []
+    venv = make_vec_env("Pendulum-v1", wrapper_class=_ScaledReward)  # SB3's Monitor goes inside, and is no reward wrapper
+    assert reward_wrappers(venv) == [{"entry_point": f"{module}:_ScaledReward", "kwargs": {"scale": 2.0}}]
+
+
+def test_recorded_reward_mismatch_compares_the_reward_wrappers_when_the_set_records_them():
+    from sb3_slgail.demonstrations import recorded_reward_mismatch
+
+    scaled = [{"entry_point": f"{__name__}:_ScaledReward", "kwargs": {"scale": 2.0}}]
+    plain, wrapped = gym.make("Pendulum-v1"), _ScaledReward(gym.make("Pendulum-v1"))
+    assert recorded_reward_mismatch({"reward_wrappers": []}, wrapped) == {"reward_wrappers": ([], scaled)}
+    assert recorded_reward_mismatch({"reward_wrappers": scaled}, plain) == {"reward_wrappers": (scaled, [])}
+    assert recorded_reward_mismatch({"reward_wrappers": scaled}, wrapped) == {}
+    other_scale = [{"entry_point": scaled[0]["entry_point"], "kwargs": {"scale": 5.0}}]
+    assert recorded_reward_mismatch({"reward_wrappers": other_scale}, wrapped) == {
+        "reward_wrappers": (other_scale, scaled)}
+    assert recorded_reward_mismatch({}, wrapped) == {}  # a set saved without its recording env: nothing to compare
+    from gymnasium.envs.classic_control import PendulumEnv
+
+    # made directly, not by gym.make: no spec, so no wrapper list to compare
+    assert recorded_reward_mismatch({"reward_wrappers": []}, _ScaledReward(PendulumEnv())) == {}
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_hybrid_reward_refuses_demonstrations_recorded_without_the_training_envs_reward_wrapper(demos, algo, tmp_path):
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_slgail.demonstrations import demonstration_meta, save_demonstrations
+
+    path = save_demonstrations(demos, tmp_path / "demos", env=gym.make("Pendulum-v1"), env_id="Pendulum-v1")
+    assert demonstration_meta(path)["reward_wrappers"] == []
+    cls, policy = ALGOS[algo]
+
+    def model(wrapper_class, **kwargs):
+        env = make_vec_env("Pendulum-v1", wrapper_class=wrapper_class)
+        settings = dict(demonstrations=str(path), buffer_size=1000, learning_starts=50, batch_size=64, seed=0,
+                        policy_kwargs=dict(net_arch=[16]), expert_batch_fraction=0.5)
+        if cls is SLGAIL:
+            settings["sequence_length"] = 8
+        return cls(policy, env, **{**settings, **kwargs})
+
+    with pytest.raises(DemonstrationError, match=r"recorded with reward_wrappers=\[\] \(the env's: \[\{'entry_point': "
+                                                 r"'[\w.]+:_ScaledReward'"):
+        model(_ScaledReward, env_reward_weight=1.0)
+    model(_ObservationOnly, env_reward_weight=1.0)  # a wrapper that leaves the reward alone
+    model(_ScaledReward)  # the discriminator's reward alone never reads the recorded rewards

@@ -217,3 +217,14 @@ def test_torque_rate_penalty_composes_with_the_task_distribution_from_zoo_yaml()
     a = _rewards(env, [np.array([1.0, 1.0, 1.0])] * 3, seed=4)
     b = _rewards(again, [np.array([1.0, 1.0, 1.0])] * 3, seed=4)
     assert [r for r, _ in a] == [r for r, _ in b]
+
+
+def test_torque_rate_penalty_is_a_reward_wrapper_and_the_task_distribution_is_not():
+    """Demonstrations record the wrappers that change the reward; the penalty is one, RandomTasks is not."""
+    from sb3_slgail.common.env_spec import reward_wrappers
+
+    from phantom_omni.wrappers import RandomTasks, TorqueRatePenalty
+
+    env = TorqueRatePenalty(RandomTasks(gym.make(DFENV_ID, max_episode_steps=20)), weight=0.2)
+    assert reward_wrappers(env) == [{"entry_point": "phantom_omni.wrappers:TorqueRatePenalty", "kwargs": {"weight": 0.2}}]
+    assert reward_wrappers(RandomTasks(gym.make(DFENV_ID, max_episode_steps=20))) == []

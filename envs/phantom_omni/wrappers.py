@@ -222,9 +222,14 @@ class TorqueRatePenalty(gym.Wrapper, gym.utils.RecordConstructorArgs):
     torque is not in it, so the critic learns the cost's expectation given the state, which is what makes
     the actor's torque a smooth function of the state. ``info["torque_rate_penalty"]`` is the cost subtracted.
 
+    ``changes_reward`` is true, so demonstrations recorded without this wrapper (or with another weight) are
+    told apart from a training env with it (``sb3_slgail.common.env_spec.reward_wrappers``).
+
     :param env: the environment (the Phantom Omni env or a wrapper of it)
     :param weight: w ≥ 0; 0 leaves the reward unchanged
     """
+
+    changes_reward = True
 
     def __init__(self, env: gym.Env, weight: float = 0.1):
         if not (_is_number(weight) and np.isfinite(weight) and weight >= 0):

@@ -66,7 +66,8 @@ def _record(args: argparse.Namespace) -> None:
         policy = ComputedTorqueController.for_env(gym.make(args.env, **env_kwargs))
     trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path,
                                           env_wrapper=env_wrapper)
-    out = save_demonstrations(trajectories, args.output, gym.make(args.env, **env_kwargs), args.env, env_kwargs)
+    recording_env = env_wrapper(gym.make(args.env, **env_kwargs)) if env_wrapper else gym.make(args.env, **env_kwargs)
+    out = save_demonstrations(trajectories, args.output, recording_env, args.env, env_kwargs)
     returns = [float(np.sum(t.rews)) for t in trajectories]
     print(f"saved {len(trajectories)} episodes ({sum(len(t.acts) for t in trajectories)} transitions) to {out}; "
           f"return mean {np.mean(returns):.2f} ± {np.std(returns):.2f}")
