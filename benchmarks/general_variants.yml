@@ -64,6 +64,15 @@ recurrent_sac:
   # reward negative_log, −log(1 + ς d / ϵ): a gradient far from the curve (as negative_distance, where exp is ≈ 0
   # and the arm can sit at a joint limit) and sharp near it (as exp)
   neglog_qflr: {<<: *exp_qflr, env_kwargs: {reward: negative_log}}
+  # neglog_qflr (the shipped recipe) with the reward minus 0.1 x the applied torque's change per step, as
+  # sac/neglog_rate01 (the general RecurrentSAC expert partly chatters, and its clones with it)
+  neglog_qflr_rate01:
+    <<: *exp_qflr
+    env_kwargs: {reward: negative_log}
+    env_wrapper:
+      - phantom_omni.wrappers.RandomTasks: {protocol_share: 0.1, near_start_share: 0.3, disturbance_share: 0.3,
+                                            disturbance_probability: 0.2}
+      - phantom_omni.wrappers.TorqueRatePenalty: {weight: 0.1}
   # the general recipe on shorter windows: 64 windows of 4 steps per 256-transition batch instead of 16 of 16
   exp_qflr_seq4: {<<: *exp_qflr, sequence_length: 4}
 
