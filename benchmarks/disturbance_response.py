@@ -20,8 +20,9 @@ only cancel its expectation m(t) = p·s·[sin t, cos t, sin t], a bias of up to 
 * the DENV tracking error ‖e‖ (mm) per block of ``--block`` steps, mean over the seeds, and its largest value
   after the first block (past the start transient: an excursion, the arm pushed off the curve).
 
-Writes ``--output/summary.{json,md}`` and ``summary.png`` (‖e‖ in DENV over time, and τ_1 of DENV minus DFENV
-against −m_1(t), per agent).
+Writes ``--output/summary.{json,md}`` and ``summary.png``: per algorithm (the seeds of one, labelled
+``"NAME (seed S)"``, pooled), ‖e‖ in DENV over time and τ_1 of DENV minus DFENV against −m_1(t); per agent the
+DFENV torque rate of each joint.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ from phantom_omni.metrics import tracking_metrics  # noqa: E402
 
 from slgail_paper.agents import LoadedAgent, load_agent  # noqa: E402
 from slgail_paper.evaluation import ENVIRONMENTS, Rollout, make_protocol_env, rollout_envs  # noqa: E402
+from slgail_paper.plots import split_seed_label  # noqa: E402
 
 STOP_TOLERANCE = 1e-6
 """Radians within which a joint counts as on its stop."""
@@ -172,25 +174,67 @@ def summary_table(results: Sequence[Mapping[str, Any]], command: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def agent_groups(results: Sequence[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
+    """The results grouped by algorithm, in the order they first appear: ``"SAC (seed 0)"`` and ``"SAC (seed 1)"``
+    are one group ``"SAC"`` (``slgail_paper.plots.split_seed_label``); any other label is its own group."""
+    groups: dict[str, list[Mapping[str, Any]]] = {}
+    for r in results:
+        groups.setdefault(split_seed_label(r["label"])[0], []).append(r)
+    return groups
+
+
+def moving_mean(values: Sequence[float], width: int) -> np.ndarray:
+    """The moving mean over the ``width`` steps around each step (from ``k − width // 2``), over the steps that
+    exist at the ends (no zero padding; wider than the trace: its mean)."""
+    x = np.asarray(values, np.float64)
+    width = max(1, int(width))
+    sums = np.concatenate([[0.0], np.cumsum(x)])
+    first = np.arange(len(x)) - width // 2
+    start, stop = np.clip(first, 0, len(x)), np.clip(first + width, 0, len(x))
+    return (sums[stop] - sums[start]) / (stop - start)
+
+
 def plot(results: Sequence[Mapping[str, Any]], path: Path) -> Path:
-    """‖e‖ in DENV (seed of the first episode) and τ_1(DENV) − τ_1(DFENV) against −m_1(t), per agent."""
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9.5, 5.0), layout="constrained", sharex=True)
-    for i, r in enumerate(results):
-        trace = r["_trace"]
-        top.plot(trace["times"], np.asarray(trace["error_norm"]) * 1e3, color=f"C{i}", lw=0.7, label=r["label"])
-        # a 1 s moving mean: the disturbance fires on single steps, its expectation is what can be cancelled
+    """Per algorithm (its seeds pooled: the mean of their traces), over time: ‖e‖ in DENV and τ_1(DENV) − τ_1(DFENV)
+    against −m_1(t), both as 1 s moving means; and per agent, each seed a bar, the DFENV torque rate of every
+    joint (chattering)."""
+    groups = agent_groups(results)
+    fig = plt.figure(figsize=(10.0, 7.5), layout="constrained")
+    top, middle, bottom = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1.0, 1.0, 0.9]})
+    middle.sharex(top)
+    for i, (name, members) in enumerate(groups.items()):
+        colour = f"C{i % 10}"
+        label = name if len(members) == 1 else f"{name} (mean of {len(members)} seeds)"
+        trace = members[0]["_trace"]
+        # 1 s moving means: the disturbance fires on single steps, its expectation is what can be cancelled
         width = max(1, int(round(1.0 / trace["dt"])))
-        smooth = np.convolve(trace["torque_difference_1"], np.ones(width) / width, mode="same")
-        bottom.plot(trace["times"], smooth, color=f"C{i}", lw=0.8)
+        error = np.mean([m["_trace"]["error_norm"] for m in members], axis=0)
+        top.plot(trace["times"], moving_mean(error, width) * 1e3, color=colour, lw=1.0, label=label)
+        difference = np.mean([m["_trace"]["torque_difference_1"] for m in members], axis=0)
+        middle.plot(trace["times"], moving_mean(difference, width), color=colour, lw=1.0)
     if results:
-        bottom.plot(results[0]["_trace"]["times"], results[0]["_trace"]["minus_mean_disturbance_1"], "k--", lw=0.8,
+        middle.plot(results[0]["_trace"]["times"], results[0]["_trace"]["minus_mean_disturbance_1"], "k--", lw=0.8,
                     label="−m₁(t): full compensation")
     top.set_yscale("log")
-    top.set_ylabel("‖e‖ in DENV (mm)")
+    top.set_ylabel("‖e‖ in DENV (mm, 1 s mean)")
     top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    bottom.set_ylabel("τ₁ DENV − DFENV (N·m, 1 s mean)")
-    bottom.set_xlabel("time (s)")
-    bottom.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    middle.set_ylabel("τ₁ DENV − DFENV\n(N·m, 1 s mean)")
+    middle.set_xlabel("time (s)")
+    middle.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    positions, names, width = [], [], 0.8 / 3
+    x = 0.0
+    for i, (name, members) in enumerate(groups.items()):
+        for member in members:
+            for joint in range(3):
+                bottom.bar(x + (joint - 1) * width, max(member["torque_rate_dfenv"][joint], 1e-4), width,
+                           color=f"C{i % 10}", alpha=(1.0, 0.65, 0.35)[joint], edgecolor="none")
+            positions.append(x)
+            names.append(member["label"] if len(members) == 1 else f"{name} {split_seed_label(member['label'])[1]}")
+            x += 1.0
+        x += 0.5
+    bottom.set_yscale("log")
+    bottom.set_xticks(positions, names, rotation=35, ha="right", fontsize=7)
+    bottom.set_ylabel("DFENV mean |Δτ| per step\n(N·m; joints 1 / 2 / 3)")
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path

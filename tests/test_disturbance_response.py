@@ -124,3 +124,34 @@ def test_cli_writes_the_summary(dr, tmp_path):
 def test_cli_wants_one_label_per_agent(dr, tmp_path):
     with pytest.raises(SystemExit):
         dr.main(["computed_torque", "computed_torque", "--labels", "one", "--output", str(tmp_path)])
+
+
+def test_seeds_of_one_algorithm_are_one_group_in_order_of_appearance(dr):
+    labels = ["computed torque", "SAC (seed 0)", "SL-GAIL (seed 0)", "SAC (seed 1)", "paper-curve SAC"]
+    groups = dr.agent_groups([{"label": label} for label in labels])
+    assert list(groups) == ["computed torque", "SAC", "SL-GAIL", "paper-curve SAC"]
+    assert [r["label"] for r in groups["SAC"]] == ["SAC (seed 0)", "SAC (seed 1)"]
+
+
+def test_moving_mean_averages_only_the_steps_that_exist_at_the_ends(dr):
+    np.testing.assert_allclose(dr.moving_mean([1.0, 1.0, 1.0, 1.0], 3), [1.0] * 4)
+    np.testing.assert_allclose(dr.moving_mean([0.0, 3.0, 6.0], 3), [1.5, 3.0, 4.5])
+    np.testing.assert_allclose(dr.moving_mean([2.0, 4.0], 1), [2.0, 4.0])
+    np.testing.assert_allclose(dr.moving_mean([2.0, 4.0], 100), [3.0, 3.0])  # wider than the trace: its mean
+
+
+def test_the_figure_pools_the_seeds_of_an_algorithm(dr, tmp_path, monkeypatch):
+    seeds = [dr.respond(LoadedAgent(Constant([0.1 * s, 0, 0]), f"steady (seed {s})"), seeds=(0,), n_steps=60, block=20)
+             for s in (0, 1)]
+    chatter = dr.respond(LoadedAgent(Alternating([0.3, 0.3, 0.3]), "chatter"), seeds=(0,), n_steps=60, block=20)
+    lines = []
+    original = dr.plt.Axes.plot
+
+    def record(ax, *args, **kwargs):
+        lines.append(kwargs.get("label"))
+        return original(ax, *args, **kwargs)
+
+    monkeypatch.setattr(dr.plt.Axes, "plot", record)
+    dr.plot(seeds + [chatter], tmp_path / "f.png")
+    assert lines.count("steady (mean of 2 seeds)") == 1 and lines.count("chatter") == 1
+    assert (tmp_path / "f.png").stat().st_size > 0
