@@ -18,6 +18,12 @@ median over the general agent's training seeds (issue 22: "median of 3 seeds"), 
 4. **The paper's SL-GAIL column**: the nine DFENV cells below the paper's SL-GAIL (Table 2).
 5. **Verdict (c)** as the general report states it.
 
+With ``--secondary FOLDER`` (``python -m slgail_paper.evaluate --agent "SAC (seed 0)=sac:…" … --envs DFENV
+--initial-theta 0.3 0.3 -0.8 --output FOLDER``), target 4 again from the secondary reading of the paper's start,
+θ(0) = (0.3, 0.3, −0.8) (SPEC §2: the protocol keeps the printed θ(0); the paper's per-axis RMSE / AAE ratios fit
+this reading better), as a separate, labelled table: per agent label ``"ALGO (seed S)"``, the median over its
+seeds of the nine DFENV cells against the paper's SL-GAIL column.
+
 Writes ``<output>.md`` and ``<output>.json`` and prints the summary rows.
 """
 
@@ -43,14 +49,14 @@ COST_FACTOR = 1.2
 CELLS = (("aae", "AAE", ("X", "Y", "Z")), ("rmse", "RMSE", ("X", "Y", "Z")), ("aat", "AAT", ("1", "2", "3")))
 """Table 2's nine DFENV cells: metric key, its name, the axes or joints."""
 
-def _load(folder: Path, name: str) -> dict:
+def _load(folder: Path, name: str, maker: str = "reproduce") -> dict:
     path = Path(folder) / name
     try:
         return json.loads(path.read_text())
     except FileNotFoundError:
-        raise SystemExit(f"no {name} in {folder} (make it with python -m slgail_paper.reproduce)") from None
+        raise SystemExit(f"no {name} in {folder} (make it with python -m slgail_paper.{maker})") from None
     except json.JSONDecodeError as error:
-        raise SystemExit(f"{path} is not a reproduce result (invalid JSON: {error})") from None
+        raise SystemExit(f"{path} is not a {maker} result (invalid JSON: {error})") from None
 
 
 def per_seed(tables: Mapping[str, Any], algo: str, env: str, metric: str) -> np.ndarray:
@@ -122,6 +128,32 @@ def dfenv_checks(tables: Mapping[str, Any], paper_curve: Mapping[str, Any] | Non
     return out
 
 
+def secondary_check(evaluated: Mapping[str, Any]) -> dict[str, Any]:
+    """Target 4 from another start: ``evaluated`` is a ``python -m slgail_paper.evaluate`` ``results.json`` (with
+    DFENV); per algorithm (its labels ``"ALGO (seed S)"`` pooled), the median over its seeds of the nine DFENV cells
+    against the paper's SL-GAIL."""
+    groups: dict[str, list[tuple[str, Mapping[str, Any]]]] = defaultdict(list)
+    for label, entry in evaluated.get("agents", {}).items():
+        if "DFENV" in entry:
+            algo, seed = split_seed_label(label)
+            groups[algo].append((seed or "0", entry["DFENV"]))
+    if not groups:
+        raise SystemExit("the secondary-reading results have no DFENV agent (evaluate with --envs DFENV)")
+    agents = {}
+    for algo, members in groups.items():
+        cells, passed = [], 0
+        for key, name, axes in CELLS:
+            median = np.median([np.asarray(dfenv[key]["mean"], float) for _, dfenv in members], axis=0)
+            paper = PAPER_RESULTS["DFENV"]["SL-GAIL"][key]
+            for k, axis in enumerate(axes):
+                ok = bool(median[k] < paper[k])
+                passed += ok
+                cells.append({"cell": f"{name} {axis}", "median": float(median[k]), "paper_slgail": float(paper[k]),
+                              "paper_pass": ok})
+        agents[algo] = {"seeds": [seed for seed, _ in members], "cells": cells, "paper_pass": passed}
+    return {"initial_theta": evaluated.get("initial_theta"), "command": evaluated.get("command"), "agents": agents}
+
+
 def check(general: Mapping[str, Any], paper_curve: Mapping[str, Any] | None,
           suite: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Every target for every learned agent of the ``general`` report (a reproduce ``results.json``), its
@@ -184,6 +216,21 @@ def render(result: Mapping[str, Any], command: str) -> str:
                       f"{_mm(denv['paper_slgail'])} mm."]
     if result["verdict_c"]:
         lines += ["", f"Verdict {result['verdict_c']}"]
+    secondary = result.get("secondary")
+    if secondary:
+        theta = ", ".join(f"{v:g}" for v in secondary["initial_theta"] or [])
+        lines += ["", f"## Secondary reading: θ(0) = ({theta}), not the protocol's", "",
+                  "SPEC §2 keeps the printed θ(0) = (0.3, 0.3, 0.8) for the protocol; the paper's per-axis RMSE / AAE "
+                  "ratios fit this reading of its start better. Target (4) from there, median over the seeds "
+                  f"(`{secondary['command']}`):", "",
+                  "| agent | seeds | AAE X / Y / Z (mm) | RMSE X / Y / Z (mm) | AAT 1 / 2 / 3 (N·m) | (4) cells beating "
+                  "the paper's SL-GAIL | cells not beaten |", "|---|---|---|---|---|---|---|"]
+        for algo, entry in secondary["agents"].items():
+            values = [c["median"] for c in entry["cells"]]
+            lost = ", ".join(f"{c['cell']} {c['median']:.4f} against {c['paper_slgail']:.4f}"
+                             for c in entry["cells"] if not c["paper_pass"]) or "none"
+            lines.append(f"| {algo} | {', '.join(entry['seeds'])} | {_mm(values[0:3])} | {_mm(values[3:6])} | "
+                         + " / ".join(f"{v:.3f}" for v in values[6:9]) + f" | {entry['paper_pass']}/9 | {lost} |")
     for algo, entry in result["agents"].items():
         lines += ["", f"## {algo}", ""]
         suite = entry["suite"]
@@ -204,6 +251,9 @@ def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--general", type=Path, required=True, help="the general agents' reproduce output folder")
     parser.add_argument("--paper-curve", type=Path, default=None, help="the paper-curve agents' reproduce output folder")
+    parser.add_argument("--secondary", type=Path, default=None,
+                        help="python -m slgail_paper.evaluate output folder of the general agents from θ(0) = (0.3, "
+                             "0.3, -0.8) (--envs DFENV --initial-theta 0.3 0.3 -0.8): target 4 from that reading")
     parser.add_argument("--output", type=Path, required=True, help="writes <output>.md and <output>.json")
     args = parser.parse_args(argv)
     general = _load(args.general, "results.json")
@@ -212,6 +262,8 @@ def main(argv: list[str] | None = None) -> dict:
         raise SystemExit("a results.json without tables: give reproduce output folders")
     suite = _load(args.general, general["general_suite"]) if general.get("general_suite") else None
     result = check(general, paper_curve, suite)
+    if args.secondary is not None:
+        result["secondary"] = secondary_check(_load(args.secondary, "results.json", "evaluate"))
     command = "python benchmarks/general_targets.py " + shlex.join(argv if argv is not None else sys.argv[1:])
     result["command"] = command
     args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -18,6 +18,7 @@ import argparse
 import json
 import os
 import platform
+import shlex
 import statistics
 import sys
 import tempfile
@@ -155,7 +156,7 @@ def main(argv: list[str] | None = None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         result = {
-            "command": " ".join(["python benchmarks/rerun_overhead.py", *(argv if argv is not None else sys.argv[1:])]),
+            "command": "python benchmarks/rerun_overhead.py " + shlex.join(argv if argv is not None else sys.argv[1:]),
             "machine": f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
                        f"rerun-sdk {rr.__version__}",
             "load_average": round(os.getloadavg()[0], 2),

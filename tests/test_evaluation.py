@@ -126,3 +126,14 @@ def test_cli_initial_theta_is_recorded_and_changes_the_transient(tmp_path):
     assert rmse_z[1] < 0.5 * rmse_z[0]  # 22 mm instead of 156 mm of initial Z error
     assert "not our reading" in (flipped / "tables.md").read_text()
     assert "not our reading" not in (printed / "tables.md").read_text()
+
+
+def test_the_recorded_command_is_one_a_shell_runs_again(tmp_path):
+    """A label with spaces (``"SAC (seed 0)"``, as the reports name seeds) is quoted in the recorded command."""
+    import shlex
+
+    argv = ["--agent", "computed torque (seed 0)=computed_torque", "--seeds", "0", "--envs", "DFENV",
+            "--output", str(tmp_path / "out")]
+    evaluate_cli.main(argv)
+    command = json.loads((tmp_path / "out" / "results.json").read_text())["command"]
+    assert shlex.split(command) == ["python", "-m", "slgail_paper.evaluate", *argv]

@@ -131,3 +131,42 @@ def test_missing_or_corrupt_reports_are_named(tmp_path):
     (tmp_path / "results.json").write_text(json.dumps({"verdicts": {}}))
     with pytest.raises(SystemExit, match="without tables"):
         targets.main(["--general", str(tmp_path), "--output", str(tmp_path / "t")])
+
+
+def _evaluated(agents: dict) -> dict:
+    """A ``python -m slgail_paper.evaluate`` results.json from the secondary start: DFENV cells per label."""
+    return {"initial_theta": [0.3, 0.3, -0.8], "command": "python -m slgail_paper.evaluate --initial-theta 0.3 0.3 -0.8",
+            "agents": {label: {"DFENV": _cells(aae, rmse)} for label, (aae, rmse) in agents.items()}}
+
+
+def test_the_secondary_reading_pools_seeds_and_counts_the_paper_cells(reports, tmp_path):
+    # RMSE Z per seed 4, 6, 7 mm: the median 6 mm is over the paper SL-GAIL's 5.2; every other cell below it
+    evaluated = _evaluated({f"SL-GAIL (seed {s})": ((0.002, 0.002, 0.001), (0.005, 0.005, z))
+                            for s, z in enumerate((0.004, 0.006, 0.007))} | {
+                           "computed-torque": ((0.002, 0.002, 0.001), (0.007, 0.006, 0.002))})
+    secondary = targets.secondary_check(evaluated)
+    gail = secondary["agents"]["SL-GAIL"]
+    assert gail["seeds"] == ["0", "1", "2"] and gail["paper_pass"] == 8
+    assert [c["cell"] for c in gail["cells"] if not c["paper_pass"]] == ["RMSE Z"]
+    assert secondary["agents"]["computed-torque"]["paper_pass"] == 9
+    general, paper_curve, suite = reports
+    for name, payload in (("general", general), ("curve", paper_curve), ("flipped", evaluated)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.json").write_text(json.dumps(payload))
+    (tmp_path / "general" / "general_suite.json").write_text(json.dumps(suite))
+    out = tmp_path / "targets"
+    targets.main(["--general", str(tmp_path / "general"), "--paper-curve", str(tmp_path / "curve"),
+                  "--secondary", str(tmp_path / "flipped"), "--output", str(out)])
+    md = out.with_suffix(".md").read_text()
+    assert "## Secondary reading: θ(0) = (0.3, 0.3, -0.8), not the protocol's" in md
+    assert "| SL-GAIL | 0, 1, 2 | 2.0 / 2.0 / 1.0 | 5.0 / 5.0 / 6.0 | 0.100 / 0.100 / 0.100 | 8/9 | RMSE Z 0.0060 against 0.0052 |" in md
+    assert json.loads(out.with_suffix(".json").read_text())["secondary"]["agents"]["SL-GAIL"]["paper_pass"] == 8
+
+
+def test_secondary_results_without_dfenv_or_missing_are_named(tmp_path):
+    with pytest.raises(SystemExit, match="no DFENV agent"):
+        targets.secondary_check({"agents": {"SAC (seed 0)": {"DENV": {}}}})
+    (tmp_path / "g").mkdir()
+    (tmp_path / "g" / "results.json").write_text(json.dumps({"tables": {}}))
+    with pytest.raises(SystemExit, match=r"no results.json in .* \(make it with python -m slgail_paper.evaluate\)"):
+        targets.main(["--general", str(tmp_path / "g"), "--secondary", str(tmp_path / "none"), "--output", str(tmp_path / "t")])

@@ -20,6 +20,7 @@ import argparse
 import json
 import os
 import platform
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -85,7 +86,7 @@ def _evaluate(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: l
     if len(set(labels)) != len(labels):
         parser.exit(2, f"error: agent labels must be unique, got {labels}; name them with LABEL=SPEC\n")
 
-    command = " ".join(["python -m slgail_paper.evaluate", *(argv if argv is not None else sys.argv[1:])])
+    command = "python -m slgail_paper.evaluate " + shlex.join(argv if argv is not None else sys.argv[1:])
     if args.suite == "general":
         start = time.time()
         suite = general_suite.run_suite(agents, general_suite.general_cases(denv_seeds=args.seeds),
