@@ -229,7 +229,6 @@ def recorded_reward_mismatch(meta: Mapping[str, Any], env: Any) -> dict[str, tup
     return mismatch
 
 
-
 def _channel_first(trajectory: Any, observation_space: Any) -> Any:
     """``trajectory`` with channel-last image observations ``(T + 1, H, W, C)`` transposed to the channel-first
     ``(T + 1, C, H, W)`` of ``observation_space`` (as ``VecTransposeImage`` does); unchanged otherwise."""
