@@ -8,8 +8,9 @@ For every ``--save-freq`` checkpoint ``rl_model_<N>_steps.zip`` of the run folde
 ``slgail_paper.general_suite`` (the agent with its own checkpoint's VecNormalize statistics, and computed
 torque) and writes ``checkpoint_<N>.{json,md,png}``; then rebuilds ``curve.{json,md,png}`` from every
 result there: per checkpoint the training wall time (the checkpoint file's time minus the run's start in
-``0.monitor.csv``; a resumed run restarts that clock, so the folders' offsets are added with
-``--wall-offset``) and each family's mean AAE. Safe to run while the training goes on (a checkpoint's
+``0.monitor.csv``; a resumed run restarts that clock in a new folder, so the folders of one training are given in
+order and each adds the wall time at the checkpoint it was resumed from, :func:`resumed_offsets`, unless
+``--wall-offset`` gives the offsets) and each family's mean AAE. Safe to run while the training goes on (a checkpoint's
 model file appears only once it is whole).
 """
 
@@ -19,10 +20,12 @@ import argparse
 import json
 import os
 import re
+import shlex
 import sys
 import textwrap
 import time
 from pathlib import Path
+from typing import Sequence
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
@@ -47,6 +50,29 @@ def run_start(run: Path) -> float | None:
         if header.startswith("#"):
             return float(json.loads(header[1:])["t_start"])
     return None
+
+
+def checkpoint_steps(run: Path) -> list[tuple[int, Path]]:
+    """The ``rl_model_<N>_steps.zip`` checkpoints of a run folder, by N."""
+    found = [(int(m[1]), path) for path in run.glob("rl_model_*_steps.zip") if (m := _CHECKPOINT.match(path.name))]
+    return sorted(found)
+
+
+def resumed_offsets(runs: Sequence[Path]) -> list[float]:
+    """Seconds to add to each folder's wall times when ``runs`` are the folders of one training, resumed in order.
+
+    Folder k + 1 was resumed from the last checkpoint of folder k before its own first one; its offset is folder
+    k's offset plus the wall time at that checkpoint (its file time minus folder k's start). The first folder's
+    offset is 0; a folder without a monitor start or without such a checkpoint passes its offset on unchanged.
+    """
+    offsets = [0.0]
+    for earlier, later in zip(runs, runs[1:]):
+        start, later_steps = run_start(earlier), checkpoint_steps(later)
+        first = later_steps[0][0] if later_steps else float("inf")
+        before = [path for steps, path in checkpoint_steps(earlier) if steps < first]
+        gained = before[-1].stat().st_mtime - start if before and start is not None else 0.0
+        offsets.append(offsets[-1] + gained)
+    return offsets
 
 
 def family_means(result: dict, label: str) -> dict[str, list[float]]:
@@ -124,24 +150,21 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--every", type=int, default=50_000)
     parser.add_argument("--final", action="store_true", help="also the run's final model (<env>.zip)")
     parser.add_argument("--wall-offset", type=float, nargs="*", default=None,
-                        help="seconds to add to each run folder's wall times (a resumed run's earlier time)")
+                        help="seconds to add to each run folder's wall times (default: each resumed folder's "
+                             "earlier time, from the folder before it)")
     parser.add_argument("--output", type=Path, required=True)
     args = parser.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)
     args.output.mkdir(parents=True, exist_ok=True)
-    offsets = args.wall_offset or [0.0] * len(args.run)
+    offsets = args.wall_offset if args.wall_offset else resumed_offsets(args.run)
     if len(offsets) != len(args.run):
         parser.error(f"--wall-offset needs one value per run folder ({len(args.run)}), got {len(offsets)}")
     yardstick = None  # computed torque's suite result: the same at every checkpoint, so evaluated once
     for run, offset in zip(args.run, offsets):
         start = run_start(run)
-        found = []
-        for path in run.glob("rl_model_*_steps.zip"):
-            m = _CHECKPOINT.match(path.name)
-            if m and int(m[1]) % args.every == 0:
-                found.append((int(m[1]), path))
+        found = [(steps, path) for steps, path in checkpoint_steps(run) if steps % args.every == 0]
         if args.final and (run / f"{ENV}.zip").exists():
             found.append((None, run / f"{ENV}.zip"))
         for steps, path in sorted(found, key=lambda f: (f[0] is None, f[0] or 0)):
@@ -160,8 +183,7 @@ def main(argv: list[str] | None = None) -> None:
             wall = None if start is None else path.stat().st_mtime - start + offset
             result["checkpoint"] = {"steps": steps, "path": str(path), "wall_time_s": wall,
                                     "vecnormalize": str(agent.vec_normalize_path)}
-            command = (f"python benchmarks/general_curve.py {' '.join(map(str, args.run))} --algo {args.algo} "
-                       f"--every {args.every} --output {args.output}")
+            command = "python benchmarks/general_curve.py " + shlex.join(argv if argv is not None else sys.argv[1:])
             write_suite(result, args.output, out_name, command)
             print(f"{path}: {steps} steps, suite in {time.time() - tick:.0f} s", file=sys.stderr)
     payload = curve(args.output, args.label)

@@ -104,3 +104,29 @@ def test_a_long_label_wraps_inside_the_curve_title(general_curve):
     assert len(lines) >= 3 and all(len(line) <= 75 for line in lines)
     assert " ".join(lines[:-1]) == f"{label} on the generalisation suite"
     assert general_curve.curve_title("SAC").splitlines()[0] == "SAC on the generalisation suite"
+
+
+def _folder(root, name, start, checkpoints):
+    """A zoo run folder: a monitor file starting at ``start`` and empty checkpoint files with the given times."""
+    import os
+
+    run = root / name
+    run.mkdir()
+    (run / "0.monitor.csv").write_text('#{"t_start": %r, "env_id": "x"}\nr,l,t\n' % start)
+    for steps, when in checkpoints.items():
+        path = run / f"rl_model_{steps}_steps.zip"
+        path.write_bytes(b"")
+        os.utime(path, (when, when))
+    return run
+
+
+def test_a_resumed_folder_adds_the_wall_time_at_the_checkpoint_it_was_resumed_from(general_curve, tmp_path):
+    # the first folder got to 30k (300 s in), but the second's first checkpoint is 30k: it was resumed from 20k,
+    # 200 s in; the third's first is 50k: resumed from the second's 40k, 150 s into the second
+    first = _folder(tmp_path, "v0_1", 1000.0, {10_000: 1100.0, 20_000: 1200.0, 30_000: 1300.0})
+    second = _folder(tmp_path, "v0_2", 5000.0, {30_000: 5100.0, 40_000: 5150.0})
+    third = _folder(tmp_path, "v0_3", 9000.0, {50_000: 9100.0})
+    assert general_curve.resumed_offsets([first, second, third]) == pytest.approx([0.0, 200.0, 350.0])
+    assert general_curve.resumed_offsets([first]) == [0.0]
+    (second / "0.monitor.csv").unlink()  # no start: its time cannot be told, the offset passes on
+    assert general_curve.resumed_offsets([first, second, third]) == pytest.approx([0.0, 200.0, 200.0])
