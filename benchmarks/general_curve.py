@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import shlex
 import sys
 import textwrap
@@ -35,12 +34,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from sb3_slgail.checkpoints import Checkpoint  # noqa: E402
 from slgail_paper.agents import load_agent  # noqa: E402
 from slgail_paper.general_suite import (FAMILIES, TARGET_FLOOR, cells_within_target, evaluate_yardstick,  # noqa: E402
                                         learned_agent, run_suite, write_suite)
 
 ENV = "PhantomOmniTracking-v0"
-_CHECKPOINT = re.compile(r"^rl_model_(\d+)_steps\.zip$")
 
 
 def run_start(run: Path) -> float | None:
@@ -53,9 +52,9 @@ def run_start(run: Path) -> float | None:
 
 
 def checkpoint_steps(run: Path) -> list[tuple[int, Path]]:
-    """The ``rl_model_<N>_steps.zip`` checkpoints of a run folder, by N."""
-    found = [(int(m[1]), path) for path in run.glob("rl_model_*_steps.zip") if (m := _CHECKPOINT.match(path.name))]
-    return sorted(found)
+    """The ``rl_model_<N>_steps.zip`` checkpoints of a run folder, as ``(N, model path)`` by N."""
+    found = [Checkpoint.from_model_path(path) for path in run.glob("rl_model_*_steps.zip")]
+    return sorted((c.num_timesteps, c.model) for c in found if c is not None and c.prefix == "rl_model")
 
 
 def resumed_offsets(runs: Sequence[Path]) -> list[float]:

@@ -49,6 +49,7 @@ COST_FACTOR = 1.2
 CELLS = (("aae", "AAE", ("X", "Y", "Z")), ("rmse", "RMSE", ("X", "Y", "Z")), ("aat", "AAT", ("1", "2", "3")))
 """Table 2's nine DFENV cells: metric key, its name, the axes or joints."""
 
+
 def _load(folder: Path, name: str, maker: str = "reproduce") -> dict:
     path = Path(folder) / name
     try:
@@ -68,14 +69,20 @@ def per_seed(tables: Mapping[str, Any], algo: str, env: str, metric: str) -> np.
     return np.asarray(entry.get("per_seed") or [entry["mean"]], float)
 
 
+def seeds_by_algorithm(labels: Sequence[str]) -> dict[str, list[tuple[str, str]]]:
+    """``{algo: [(seed, label), ...]}`` for labels ``"<algo> (seed <s>)"``; any other label is its own algorithm,
+    seed ``"0"``."""
+    seeds: dict[str, list[tuple[str, str]]] = defaultdict(list)
+    for label in labels:
+        algo, seed = split_seed_label(label)
+        seeds[algo].append((seed or "0", label))
+    return seeds
+
+
 def suite_by_algorithm(suite: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """Split a reproduce report's generalisation suite (agents ``"<algo> (seed <s>)"``) into the median result
     of each algorithm's seeds (:func:`median_over_seeds`), keyed by algorithm."""
-    seeds: dict[str, list[tuple[str, str]]] = defaultdict(list)
-    for label in suite["agents"]:
-        if label != suite["yardstick"]:
-            algo, seed = split_seed_label(label)
-            seeds[algo].append((seed or "0", label))
+    seeds = seeds_by_algorithm([label for label in suite["agents"] if label != suite["yardstick"]])
     out = {}
     for algo, pairs in seeds.items():
         singles = [{**suite, "agents": {label: suite["agents"][label], suite["yardstick"]: suite["agents"][suite["yardstick"]]}}
@@ -109,17 +116,22 @@ def denv_check(tables: Mapping[str, Any], algo: str) -> dict[str, Any]:
             "pass": (mine <= bound).tolist()}
 
 
+def paper_cell(key: str, name: str, axis: str, k: int, median: np.ndarray) -> dict[str, Any]:
+    """One DFENV cell (metric ``key``, its ``k``-th axis or joint) of a median against the paper's SL-GAIL (target 4)."""
+    paper = PAPER_RESULTS["DFENV"]["SL-GAIL"][key]
+    return {"cell": f"{name} {axis}", "median": float(median[k]), "paper_slgail": float(paper[k]),
+            "paper_pass": bool(median[k] < paper[k])}
+
+
 def dfenv_checks(tables: Mapping[str, Any], paper_curve: Mapping[str, Any] | None, algo: str) -> dict[str, Any]:
     """Targets 3 and 4: the nine DFENV cells' medians against 1.2 × the paper-curve agent and the paper's SL-GAIL."""
     checked = paper_curve is not None and algo in paper_curve
     out: dict[str, Any] = {"cells": [], "cost_pass": 0, "paper_pass": 0, "cost_checked": checked}
     for key, name, axes in CELLS:
         mine = np.median(per_seed(tables, algo, "DFENV", key), axis=0)
-        paper = PAPER_RESULTS["DFENV"]["SL-GAIL"][key]
         ref = np.median(per_seed(paper_curve, algo, "DFENV", key), axis=0) if checked else None
         for k, axis in enumerate(axes):
-            cell = {"cell": f"{name} {axis}", "median": float(mine[k]), "paper_slgail": float(paper[k]),
-                    "paper_pass": bool(mine[k] < paper[k])}
+            cell = paper_cell(key, name, axis, k, mine)
             if ref is not None:
                 cell.update(paper_curve=float(ref[k]), cost_pass=bool(mine[k] <= COST_FACTOR * ref[k]))
                 out["cost_pass"] += cell["cost_pass"]
@@ -132,25 +144,19 @@ def secondary_check(evaluated: Mapping[str, Any]) -> dict[str, Any]:
     """Target 4 from another start: ``evaluated`` is a ``python -m slgail_paper.evaluate`` ``results.json`` (with
     DFENV); per algorithm (its labels ``"ALGO (seed S)"`` pooled), the median over its seeds of the nine DFENV cells
     against the paper's SL-GAIL."""
-    groups: dict[str, list[tuple[str, Mapping[str, Any]]]] = defaultdict(list)
-    for label, entry in evaluated.get("agents", {}).items():
-        if "DFENV" in entry:
-            algo, seed = split_seed_label(label)
-            groups[algo].append((seed or "0", entry["DFENV"]))
+    evaluated_agents = evaluated.get("agents", {})
+    groups = seeds_by_algorithm([label for label, entry in evaluated_agents.items() if "DFENV" in entry])
     if not groups:
         raise SystemExit("the secondary-reading results have no DFENV agent (evaluate with --envs DFENV)")
     agents = {}
     for algo, members in groups.items():
-        cells, passed = [], 0
+        cells = []
         for key, name, axes in CELLS:
-            median = np.median([np.asarray(dfenv[key]["mean"], float) for _, dfenv in members], axis=0)
-            paper = PAPER_RESULTS["DFENV"]["SL-GAIL"][key]
-            for k, axis in enumerate(axes):
-                ok = bool(median[k] < paper[k])
-                passed += ok
-                cells.append({"cell": f"{name} {axis}", "median": float(median[k]), "paper_slgail": float(paper[k]),
-                              "paper_pass": ok})
-        agents[algo] = {"seeds": [seed for seed, _ in members], "cells": cells, "paper_pass": passed}
+            median = np.median([np.asarray(evaluated_agents[label]["DFENV"][key]["mean"], float)
+                                for _, label in members], axis=0)
+            cells += [paper_cell(key, name, axis, k, median) for k, axis in enumerate(axes)]
+        agents[algo] = {"seeds": [seed for seed, _ in members], "cells": cells,
+                        "paper_pass": sum(c["paper_pass"] for c in cells)}
     return {"initial_theta": evaluated.get("initial_theta"), "command": evaluated.get("command"), "agents": agents}
 
 

@@ -23,13 +23,13 @@ def demos():
                               rews=rng.normal(size=40).astype(np.float32)) for i in range(3)]
 
 
-def _model(algo, demos, **kwargs):
+def _model(algo, demos, env="Pendulum-v1", **kwargs):
     cls, policy = ALGOS[algo]
     settings = dict(demonstrations=demos, buffer_size=1000, learning_starts=50, batch_size=64, seed=0,
                     policy_kwargs=dict(net_arch=[16]), expert_batch_fraction=0.5)
     if cls is SLGAIL:
         settings["sequence_length"] = 8
-    return cls(policy, "Pendulum-v1", **{**settings, **kwargs})
+    return cls(policy, env, **{**settings, **kwargs})
 
 
 def _expert_row(model, obs):
@@ -211,15 +211,9 @@ def test_hybrid_reward_refuses_demonstrations_recorded_with_another_reward(demos
 
     path = save_demonstrations(demos, tmp_path / "demos", env_id="RewardOptionPendulum-v0",
                                env_kwargs={"reward": "b", "max_episode_steps": 200})
-    cls, policy = ALGOS[algo]
 
     def model(reward, **kwargs):
-        env = make_vec_env("RewardOptionPendulum-v0", env_kwargs={"reward": reward})
-        settings = dict(demonstrations=str(path), buffer_size=1000, learning_starts=50, batch_size=64, seed=0,
-                        policy_kwargs=dict(net_arch=[16]), expert_batch_fraction=0.5)
-        if cls is SLGAIL:
-            settings["sequence_length"] = 8
-        return cls(policy, env, **{**settings, **kwargs})
+        return _model(algo, str(path), make_vec_env("RewardOptionPendulum-v0", env_kwargs={"reward": reward}), **kwargs)
 
     with pytest.raises(DemonstrationError, match=r"recorded with reward='b' \(the env's: 'a'\)"):
         model("a", env_reward_weight=1.0)
@@ -324,15 +318,9 @@ def test_hybrid_reward_refuses_demonstrations_recorded_without_the_training_envs
 
     path = save_demonstrations(demos, tmp_path / "demos", env=gym.make("Pendulum-v1"), env_id="Pendulum-v1")
     assert demonstration_meta(path)["reward_wrappers"] == []
-    cls, policy = ALGOS[algo]
 
     def model(wrapper_class, **kwargs):
-        env = make_vec_env("Pendulum-v1", wrapper_class=wrapper_class)
-        settings = dict(demonstrations=str(path), buffer_size=1000, learning_starts=50, batch_size=64, seed=0,
-                        policy_kwargs=dict(net_arch=[16]), expert_batch_fraction=0.5)
-        if cls is SLGAIL:
-            settings["sequence_length"] = 8
-        return cls(policy, env, **{**settings, **kwargs})
+        return _model(algo, str(path), make_vec_env("Pendulum-v1", wrapper_class=wrapper_class), **kwargs)
 
     with pytest.raises(DemonstrationError, match=r"recorded with reward_wrappers=\[\] \(the env's: \[\{'entry_point': "
                                                  r"'[\w.]+:_ScaledReward'"):
