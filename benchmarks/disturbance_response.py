@@ -42,7 +42,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from phantom_omni.metrics import tracking_metrics  # noqa: E402
+from phantom_omni.metrics import torque_rate as episode_torque_rate, tracking_metrics  # noqa: E402
 
 from slgail_paper.agents import LoadedAgent, load_agent  # noqa: E402
 from slgail_paper.evaluation import ENVIRONMENTS, Rollout, make_protocol_env, rollout_envs  # noqa: E402
@@ -91,7 +91,7 @@ def torque_rate(torques: np.ndarray) -> tuple[list[float], list[float]]:
     tau = np.asarray(torques, np.float64)
     if tau.shape[1] < 2:
         return [0.0] * tau.shape[-1], [0.0] * tau.shape[-1]
-    rate = np.abs(np.diff(tau, axis=1)).mean(axis=(0, 1))
+    rate = np.mean([episode_torque_rate(episode) for episode in tau], axis=0)
     reversals = (tau[:, 1:] * tau[:, :-1] < 0).mean(axis=(0, 1))
     return rate.tolist(), reversals.tolist()
 

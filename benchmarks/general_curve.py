@@ -91,7 +91,7 @@ def curve_title(label: str, width: int = 75) -> str:
 def curve(output: Path, label: str) -> dict:
     """``curve.{json,md,png}`` from every ``checkpoint_<N>.json`` in ``output`` (named ``label``, whatever
     label each checkpoint was evaluated under)."""
-    points = []
+    points, yardsticks = [], []
     for path in output.glob("checkpoint_*.json"):
         result = json.loads(path.read_text())
         try:
@@ -102,25 +102,38 @@ def curve(output: Path, label: str) -> dict:
         points.append({"steps": result["checkpoint"]["steps"], "wall_time_s": result["checkpoint"]["wall_time_s"],
                        "aae": family_means(result, evaluated), "within_target": list(cells_within_target(agent)),
                        "protocol_dfenv_aae": agent["cases"]["protocol DFENV"]["aae"]["mean"],
-                       "protocol_denv_aae": agent["cases"]["protocol DENV"]["aae"]["mean"]})
-        yard = family_means(result, result["yardstick"])
-        yard_cases = result["agents"][result["yardstick"]]["cases"]
+                       "protocol_denv_aae": agent["cases"]["protocol DENV"]["aae"]["mean"],
+                       "protocol_dfenv_aat": agent["cases"]["protocol DFENV"]["aat"]["mean"],
+                       "protocol_dfenv_torque_rate": agent["cases"]["protocol DFENV"].get("torque_rate", {}).get("mean")})
+        yardsticks.append((result["checkpoint"]["steps"], result))
     points.sort(key=lambda p: p["steps"])
+    if yardsticks:  # computed torque as the newest result has it (older ones may lack the torque rate)
+        newest = max(yardsticks, key=lambda pair: pair[0])[1]
+        yard = family_means(newest, newest["yardstick"])
+        yard_cases = newest["agents"][newest["yardstick"]]["cases"]
     payload = {"label": label, "points": points, "computed_torque_aae": yard if points else None}
     (output / "curve.json").write_text(json.dumps(payload, indent=1))
     fmt = lambda v: " / ".join(f"{x * 1e3:.1f}" for x in v)  # noqa: E731
+    torque = lambda v: "–" if v is None else " / ".join(f"{x:.3f}" for x in v)  # noqa: E731
     lines = [f"# {label}: the generalisation suite per checkpoint", "",
              "AAE X / Y / Z in mm, mean over each family's cases (protocol: DFENV and DENV). Wall time: training "
-             "time to the checkpoint. Cells: AAE cells (case × axis) within issue 22's target.", "",
+             "time to the checkpoint. Cells: AAE cells (case × axis) within issue 22's target. Torque on the "
+             "protocol, DFENV, joints 1 / 2 / 3 in N·m: AAT (Eq. 29) and the torque rate (mean |Δτ| per step; "
+             "– where the result predates it).", "",
              "| steps | wall time (s) | protocol DFENV | protocol DENV | held-out references | figure-eight | speeds | "
-             "held-out starts | cells within target |", "|---|---|---|---|---|---|---|---|---|"]
+             "held-out starts | cells within target | protocol AAT | protocol torque rate |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in points:
         wall = "–" if p["wall_time_s"] is None else f"{p['wall_time_s']:.0f}"
         lines.append(f"| {p['steps']} | {wall} | {fmt(p['protocol_dfenv_aae'])} | {fmt(p['protocol_denv_aae'])} | "
-                     + " | ".join(fmt(p["aae"][f]) for f in FAMILIES[1:]) + f" | {p['within_target'][0]}/{p['within_target'][1]} |")
+                     + " | ".join(fmt(p["aae"][f]) for f in FAMILIES[1:])
+                     + f" | {p['within_target'][0]}/{p['within_target'][1]} | {torque(p['protocol_dfenv_aat'])} | "
+                     f"{torque(p['protocol_dfenv_torque_rate'])} |")
     if points:
-        lines.append(f"| computed torque | – | {fmt(yard_cases['protocol DFENV']['aae']['mean'])} | "
-                     f"{fmt(yard_cases['protocol DENV']['aae']['mean'])} | " + " | ".join(fmt(yard[f]) for f in FAMILIES[1:]) + " | |")
+        dfenv = yard_cases["protocol DFENV"]
+        lines.append(f"| computed torque | – | {fmt(dfenv['aae']['mean'])} | "
+                     f"{fmt(yard_cases['protocol DENV']['aae']['mean'])} | " + " | ".join(fmt(yard[f]) for f in FAMILIES[1:])
+                     + f" | | {torque(dfenv['aat']['mean'])} | {torque(dfenv.get('torque_rate', {}).get('mean'))} |")
     (output / "curve.md").write_text("\n".join(lines) + "\n")
     if points:
         fig, ax = plt.subplots(figsize=(6.5, 3.8), layout="constrained")

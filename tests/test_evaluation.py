@@ -18,6 +18,26 @@ def test_metrics_match_hand_computed_values():
     np.testing.assert_allclose(m.aae, [0.02, 0.02, 0.02])
     np.testing.assert_allclose(m.rmse, [np.sqrt(0.0005), 0.02, np.sqrt(0.0008)])
     np.testing.assert_allclose(m.aat, [2.0, 1.0, 0.5])
+    np.testing.assert_allclose(m.torque_rate, [4.0, 2.0, 0.0])  # |τ(2) − τ(1)| per joint
+    assert m.as_dict()["torque_rate"] == [4.0, 2.0, 0.0]
+
+
+def test_torque_rate_is_the_mean_change_per_step_and_zero_for_one_step():
+    from phantom_omni.metrics import torque_rate
+
+    chatter = np.tile([[0.3, -0.1, 0.0], [-0.3, 0.1, 0.0]], (50, 1))  # reverses every step
+    np.testing.assert_allclose(torque_rate(chatter), [0.6, 0.2, 0.0])
+    ramp = np.linspace(0.0, 1.0, 101)[:, None] * np.ones(3)
+    np.testing.assert_allclose(torque_rate(ramp), [0.01] * 3)
+    np.testing.assert_array_equal(torque_rate(np.ones((1, 3))), [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="shape"):
+        torque_rate(np.zeros(5))
+
+
+def test_protocol_results_report_the_torque_rate():
+    result = evaluate_tracking(ComputedTorqueController(), seeds=(0,), environments=("DFENV",))["DFENV"]
+    rate = np.asarray(result["torque_rate"]["mean"])
+    assert rate.shape == (3,) and np.all(rate > 0) and np.all(rate < np.asarray(result["aat"]["mean"]))
 
 
 def test_metrics_reject_bad_shapes():

@@ -41,6 +41,22 @@ def test_the_curve_joins_checkpoints_evaluated_under_other_labels(general_curve,
     assert payload["points"][0]["within_target"][1] == 66  # 22 cases x 3 axes
     assert json.loads((output / "curve.json").read_text()) == payload
     assert "# renamed:" in (output / "curve.md").read_text() and (output / "curve.png").is_file()
+    rate = payload["points"][1]["protocol_dfenv_torque_rate"]
+    assert len(rate) == 3 and " / ".join(f"{v:.3f}" for v in rate) in (output / "curve.md").read_text()
+
+
+def test_the_curve_reads_results_saved_before_the_torque_rate(general_curve, tmp_path):
+    output = _checkpoint_results(tmp_path, ["general SAC", "general SAC"])
+    path = output / "checkpoint_10000.json"
+    result = json.loads(path.read_text())
+    for agent in result["agents"].values():
+        for case in agent["cases"].values():
+            del case["torque_rate"]
+    path.write_text(json.dumps(result))
+    payload = general_curve.curve(output, "general SAC")
+    assert payload["points"][0]["protocol_dfenv_torque_rate"] is None
+    rows = [line for line in (output / "curve.md").read_text().splitlines() if line.startswith("| 10000 |")]
+    assert rows and rows[0].endswith("| – |")
 
 
 def test_a_checkpoint_result_with_several_learned_agents_is_named(general_curve, tmp_path):

@@ -129,3 +129,14 @@ def test_the_script_names_bad_input(general_seeds, three_seeds, tmp_path):
     (tmp_path / "notsuite.json").write_text('{"a": 1}')
     with pytest.raises(SystemExit, match="not a generalisation-suite JSON"):
         general_seeds.main(["--label", "x", "--output", out, str(good), str(tmp_path / "notsuite.json")])
+
+
+def test_the_median_has_the_torque_rate_only_where_every_seed_has_it(three_seeds):
+    for rate, result in zip((0.1, 0.5, 0.2), three_seeds):
+        for case in result["agents"][next(iter(result["agents"]))]["cases"].values():
+            case["torque_rate"] = {"mean": [rate] * 3, "per_seed": [[rate] * 3]}
+    median = median_over_seeds(three_seeds, "general SAC")["agents"]["general SAC (median)"]
+    np.testing.assert_allclose(median["cases"]["reference 0"]["torque_rate"]["mean"], [0.2] * 3)
+    del three_seeds[1]["agents"]["s1"]["cases"]["reference 0"]["torque_rate"]  # a seed scored before it existed
+    median = median_over_seeds(three_seeds, "general SAC")["agents"]["general SAC (median)"]
+    assert "torque_rate" not in median["cases"]["reference 0"] and "torque_rate" in median["cases"]["protocol DFENV"]

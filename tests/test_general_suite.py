@@ -76,7 +76,7 @@ def test_suite_runs_a_model_and_adds_computed_torque(tiny_result):
     assert len(names) == 2 + len(HELD_OUT_REFERENCE_SEEDS) + 1 + 2 + len(HELD_OUT_STARTS)
     tiny, yard = tiny_result["agents"]["tiny"], tiny_result["agents"][YARDSTICK]
     for name in names:
-        for key in ("aae", "rmse", "aat"):
+        for key in ("aae", "rmse", "aat", "torque_rate"):
             np.testing.assert_allclose(tiny["ratios"][name][key],
                                        np.divide(tiny["cases"][name][key]["mean"], yard["cases"][name][key]["mean"]))
             np.testing.assert_allclose(yard["ratios"][name][key], 1.0)
@@ -92,9 +92,20 @@ def test_suite_writes_json_table_and_figure(tiny_result, tmp_path):
     assert "--suite general" in table
     for case in tiny_result["cases"]:
         assert f"| {case['name']} | tiny |" in table
+    assert "torque rate 1 / 2 / 3 (N·m per step)" in table
+    rate = tiny_result["agents"][YARDSTICK]["cases"]["reference 3"]["torque_rate"]["mean"]
+    assert " / ".join(f"{v:.3f}" for v in rate) in table
     for family in FAMILIES:
         assert f"| {family} | {YARDSTICK} | " in table
     assert paths[2].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and paths[2].stat().st_size < 200_000
+
+
+def test_ratios_of_a_result_saved_without_the_torque_rate_skip_it():
+    agent = {"a": {"aae": {"mean": [0.004, 0.002, 0.01]}, "rmse": {"mean": [1.0, 2.0, 3.0]}, "aat": {"mean": [0.5, 0.5, 1.0]},
+                   "torque_rate": {"mean": [0.1, 0.1, 0.1]}}}
+    older = {"a": {key: agent["a"][key] for key in ("aae", "rmse", "aat")}}
+    assert set(ratios(agent, older)["a"]) == {"aae", "rmse", "aat"}
+    assert ratios(agent, agent)["a"]["torque_rate"] == [1.0, 1.0, 1.0]
 
 
 def test_precomputed_computed_torque_gives_the_same_result(tiny_result):

@@ -4,6 +4,11 @@ Per axis ``i`` of the tip error ``e = x − x_d`` and per joint ``j`` of the app
 saturation, disturbance excluded), over the T steps of an episode::
 
     RMSE_i = sqrt(mean_t e_i²)      AAE_i = mean_t |e_i|      AAT_j = mean_t |τ_j|
+
+and, beside the paper's three, the smoothness of the torque (not in the paper; a controller that chatters
+can have a small AAT and still wear out a real motor)::
+
+    torque rate_j = mean_{t ≥ 2} |τ_j(t) − τ_j(t − 1)|      (N·m per control step; 0 for a one-step episode)
 """
 
 from __future__ import annotations
@@ -15,23 +20,34 @@ import numpy as np
 from phantom_omni import dynamics
 from phantom_omni.references import PaperReference
 
-__all__ = ["TrackingMetrics", "tracking_metrics", "geometric_floor"]
+__all__ = ["METRICS", "TrackingMetrics", "geometric_floor", "torque_rate", "tracking_metrics"]
+
+METRICS = ("aae", "rmse", "aat", "torque_rate")
+"""The fields of :class:`TrackingMetrics`, the keys of every result that reports them."""
 
 
 @dataclass
 class TrackingMetrics:
-    """AAE and RMSE per axis (m), AAT per joint (N·m) of one episode (Eqs. 27–29)."""
+    """One episode's metrics.
+
+    :param aae: AAE per axis (m), Eq. 28
+    :param rmse: RMSE per axis (m), Eq. 27
+    :param aat: AAT per joint (N·m), Eq. 29
+    :param torque_rate: mean absolute torque change per control step, per joint (N·m)
+    """
 
     aae: np.ndarray
     rmse: np.ndarray
     aat: np.ndarray
+    torque_rate: np.ndarray
 
     def as_dict(self) -> dict[str, list[float]]:
-        return {"aae": self.aae.tolist(), "rmse": self.rmse.tolist(), "aat": self.aat.tolist()}
+        return {"aae": self.aae.tolist(), "rmse": self.rmse.tolist(), "aat": self.aat.tolist(),
+                "torque_rate": self.torque_rate.tolist()}
 
 
 def tracking_metrics(errors: np.ndarray, torques: np.ndarray) -> TrackingMetrics:
-    """Metrics of Eqs. 27–29 from errors (T, 3) in metres and applied torques (T, 3) in N·m."""
+    """Metrics of Eqs. 27–29 and the torque rate from errors (T, 3) in metres and applied torques (T, 3) in N·m."""
     errors = np.asarray(errors, dtype=np.float64)
     torques = np.asarray(torques, dtype=np.float64)
     if errors.ndim != 2 or errors.shape[1] != 3 or torques.shape != errors.shape:
@@ -42,7 +58,18 @@ def tracking_metrics(errors: np.ndarray, torques: np.ndarray) -> TrackingMetrics
         aae=np.mean(np.abs(errors), axis=0),
         rmse=np.sqrt(np.mean(errors**2, axis=0)),
         aat=np.mean(np.abs(torques), axis=0),
+        torque_rate=torque_rate(torques),
     )
+
+
+def torque_rate(torques: np.ndarray) -> np.ndarray:
+    """Mean |τ(t) − τ(t − 1)| per joint of torques (T, J), N·m per control step (zeros for T < 2)."""
+    torques = np.asarray(torques, dtype=np.float64)
+    if torques.ndim != 2:
+        raise ValueError(f"torques must have shape (T, J), got {torques.shape}")
+    if torques.shape[0] < 2:
+        return np.zeros(torques.shape[1])
+    return np.mean(np.abs(np.diff(torques, axis=0)), axis=0)
 
 
 

@@ -23,7 +23,7 @@ import numpy as np
 import phantom_omni  # noqa: F401  (registers the envs)
 from phantom_omni import DENV_ID, DFENV_ID, dynamics
 from phantom_omni.dynamics import PhantomOmniParams
-from phantom_omni.metrics import TrackingMetrics, geometric_floor, tracking_metrics
+from phantom_omni.metrics import METRICS, TrackingMetrics, geometric_floor, tracking_metrics
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 from phantom_omni import ResetOptions, split_legacy_env_kwargs
@@ -212,7 +212,8 @@ def evaluate_tracking(
     ``initial_theta`` replaces the protocol's start angles (see :func:`make_protocol_env`).
 
     Result layout: ``{"DFENV": {"aae": {"mean": [..3], "std": [..3], "per_seed": [[..3], ...]},
-    "rmse": ..., "aat": ..., "return": {...}, "seeds": [...]}, "DENV": ...}``.
+    "rmse": ..., "aat": ..., "torque_rate": ..., "return": {...}, "seeds": [...]}, "DENV": ...}``
+    (the metrics of :class:`~phantom_omni.metrics.TrackingMetrics`).
     """
     results: dict[str, Any] = {}
     for name in environments:
@@ -227,7 +228,7 @@ def summarise_rollout(ro: Rollout) -> dict[str, Any]:
     """One environment's entry of :func:`evaluate_tracking`: metrics and return, mean/std/per seed."""
     metrics = ro.metrics()
     entry: dict[str, Any] = {"seeds": list(ro.seeds)}
-    for key in ("aae", "rmse", "aat"):
+    for key in METRICS:
         per_seed = np.array([getattr(m, key) for m in metrics])
         entry[key] = {"mean": per_seed.mean(0).tolist(), "std": per_seed.std(0).tolist(), "per_seed": per_seed.tolist()}
     returns = ro.rewards.sum(axis=1)

@@ -18,8 +18,9 @@ observation, its reward and physics as the agent was trained with, see
   (:class:`~phantom_omni.references.TimeScaledReference`) from the protocol's start θ(0) = (0.3, 0.3, 0.8);
 * ``starts``: the paper's circle from each of :data:`~phantom_omni.tasks.HELD_OUT_STARTS` (at rest).
 
-All but ``protocol/DENV`` are disturbance-free. Per case and agent: AAE, RMSE (mm) per axis and AAT (N·m)
-per joint (Eqs. 27–29, mean over the case's seeds), and the ratio of each to computed torque's
+All but ``protocol/DENV`` are disturbance-free. Per case and agent: AAE, RMSE (mm) per axis, AAT (N·m)
+per joint (Eqs. 27–29) and the torque rate (mean |Δτ| per control step, N·m: chatter), each the mean over the
+case's seeds, and the ratio of each to computed torque's
 (:class:`~phantom_omni.controllers.ComputedTorqueController`, run always). The issue's target for the
 general agents is marked per cell: AAE ≤ max(2 × computed torque's, 3 mm).
 :func:`write_suite` writes ``<name>.json``, ``<name>.md`` and ``<name>.png`` (one panel per family).
@@ -42,6 +43,7 @@ import numpy as np  # noqa: E402
 from phantom_omni import ResetOptions  # noqa: E402
 from phantom_omni.controllers import ComputedTorqueController  # noqa: E402
 from phantom_omni.env import PROTOCOL_INITIAL_THETA  # noqa: E402
+from phantom_omni.metrics import METRICS  # noqa: E402
 from phantom_omni.references import FigureEightReference, PaperReference, TimeScaledReference  # noqa: E402
 from phantom_omni.tasks import HELD_OUT_REFERENCE_SEEDS, HELD_OUT_STARTS, task_reference  # noqa: E402
 
@@ -83,7 +85,11 @@ YARDSTICK = "computed torque"
 TARGET_FACTOR, TARGET_FLOOR = 2.0, 0.003
 """Issue 22's target for a general agent: AAE per axis ≤ max(TARGET_FACTOR × computed torque's, TARGET_FLOOR m)."""
 
-_METRICS = ("aae", "rmse", "aat")
+
+def _metrics_of(*entries: Mapping[str, Any]) -> list[str]:
+    """The metrics of :data:`~phantom_omni.metrics.METRICS` every entry has (results saved before the torque rate
+    was added have the paper's three)."""
+    return [key for key in METRICS if all(key in entry for entry in entries)]
 
 
 @dataclass(frozen=True)
@@ -144,7 +150,7 @@ def general_cases(denv_seeds: Sequence[int] = (0, 1, 2), reference_seeds: Sequen
 
 def evaluate_cases(policy: Any, cases: Sequence[Case], env_kwargs: Mapping[str, Any] | None = None,
                    vec_normalize: Any = None, deterministic: bool = True, n_steps: int | None = None) -> dict[str, Any]:
-    """Every case's metrics for one policy: ``{case name: {"aae"|"rmse"|"aat": {"mean", "per_seed"}}}``.
+    """Every case's metrics for one policy: ``{case name: {"aae"|"rmse"|"aat"|"torque_rate": {"mean", "per_seed"}}}``.
 
     All episodes of all cases run side by side in one vectorised env (one ``predict`` per step).
 
@@ -162,7 +168,7 @@ def evaluate_cases(policy: Any, cases: Sequence[Case], env_kwargs: Mapping[str, 
     for case in cases:
         mine = [m for m, owner in zip(per_episode, owners) if owner == case.name]
         entry: dict[str, Any] = {"seeds": list(case.seeds)}
-        for key in _METRICS:
+        for key in METRICS:
             values = np.array([getattr(m, key) for m in mine])
             entry[key] = {"mean": values.mean(0).tolist(), "per_seed": values.tolist()}
         out[case.name] = entry
@@ -174,7 +180,7 @@ def ratios(cases: Mapping[str, Any], yardstick: Mapping[str, Any]) -> dict[str, 
     out = {}
     for name, entry in cases.items():
         out[name] = {}
-        for key in _METRICS:
+        for key in _metrics_of(entry, yardstick[name]):
             mine, theirs = np.asarray(entry[key]["mean"], float), np.asarray(yardstick[name][key]["mean"], float)
             with np.errstate(divide="ignore", invalid="ignore"):
                 out[name][key] = np.where(theirs > 0, mine / np.where(theirs > 0, theirs, 1.0), np.inf).tolist()
@@ -294,14 +300,15 @@ def median_over_seeds(results: Sequence[Mapping[str, Any]], label: str,
             raise ValueError(f"seed {seed}: its cases / episode length differ from seed {seed_labels[0]}'s")
         if result["yardstick"] != yard or not all(
                 np.allclose(result["agents"][yard]["cases"][n][key]["mean"], first["agents"][yard]["cases"][n][key]["mean"])
-                for n in names for key in _METRICS):
+                for n in names
+                for key in _metrics_of(result["agents"][yard]["cases"][n], first["agents"][yard]["cases"][n])):
             raise ValueError(f"seed {seed}: its {yard} numbers differ from seed {seed_labels[0]}'s, so the results were "
                              f"not made on the same suite")
         agents[f"{label} (seed {seed})"] = result["agents"][mine]
     cases: dict[str, Any] = {}
     for name in names:
         entry: dict[str, Any] = {"seeds": seed_labels}
-        for key in _METRICS:
+        for key in _metrics_of(*(agent["cases"][name] for agent in agents.values())):
             per_seed = np.array([agent["cases"][name][key]["mean"] for agent in agents.values()], float)
             entry[key] = {"mean": np.median(per_seed, axis=0).tolist(), "per_seed": per_seed.tolist()}
         cases[name] = entry
@@ -329,7 +336,7 @@ def _family_cases(result: Mapping[str, Any], family: str) -> list[str]:
 
 
 def suite_table(result: Mapping[str, Any], command: str | None = None) -> str:
-    """The suite's markdown: a summary per family, then every case (AAE/RMSE in mm, AAT in N·m)."""
+    """The suite's markdown: a summary per family, then every case (AAE/RMSE in mm, AAT and torque rate in N·m)."""
     labels = list(result["agents"])
     yard = result["yardstick"]
     lines = ["# Generalisation suite", ""]
@@ -357,15 +364,17 @@ def suite_table(result: Mapping[str, Any], command: str | None = None) -> str:
             lines.append(f"| {family} | {label} | {_fmt(aae, 1e3, 2)} | {_ratio(np.median(r, axis=0))} | "
                          f"{_ratio([r.max()])} ({worst}) | {int(ok.sum())}/{ok.size} |")
     lines += ["", "## Every case", "",
-              "| case | agent | AAE X / Y / Z (mm) | RMSE X / Y / Z (mm) | AAT 1 / 2 / 3 (N·m) | AAE ratio X / Y / Z | RMSE ratio X / Y / Z |",
-              "|---|---|---|---|---|---|---|"]
+              "| case | agent | AAE X / Y / Z (mm) | RMSE X / Y / Z (mm) | AAT 1 / 2 / 3 (N·m) | "
+              "torque rate 1 / 2 / 3 (N·m per step) | AAE ratio X / Y / Z | RMSE ratio X / Y / Z |",
+              "|---|---|---|---|---|---|---|---|"]
     for case in result["cases"]:
         name = case["name"]
         for label in labels:
             entry = result["agents"][label]
             c, r = entry["cases"][name], entry["ratios"][name]
+            rate = _fmt(c["torque_rate"]["mean"], digits=3) if "torque_rate" in c else "–"
             lines.append(f"| {name} | {label} | {_fmt(c['aae']['mean'], 1e3, 2)} | {_fmt(c['rmse']['mean'], 1e3, 2)} | "
-                         f"{_fmt(c['aat']['mean'], digits=2)} | {_ratio(r['aae'])} | {_ratio(r['rmse'])} |")
+                         f"{_fmt(c['aat']['mean'], digits=2)} | {rate} | {_ratio(r['aae'])} | {_ratio(r['rmse'])} |")
     lines += ["", "Cases: " + "; ".join(f"{c['name']}: {c['description']}" for c in result["cases"]
                                         if c["family"] != "references")
               + f"; reference N: task_reference(N) (phantom_omni.tasks) from IK(x_d(0)), at rest.", ""]

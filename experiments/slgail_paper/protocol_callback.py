@@ -27,6 +27,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_slgail.common.env_spec import make_kwargs
 from sb3_slgail.files import atomic_write
+from phantom_omni.metrics import METRICS
 from slgail_paper.evaluation import ENVIRONMENTS, evaluate_tracking
 
 __all__ = ["ProtocolEvalCallback", "CURVE_FILE", "read_curve", "join_curves"]
@@ -34,7 +35,6 @@ __all__ = ["ProtocolEvalCallback", "CURVE_FILE", "read_curve", "join_curves"]
 CURVE_FILE = "protocol_curve.json"
 """The file name of the learning curve in ``log_path``."""
 
-_METRICS = ("aae", "rmse", "aat")
 
 
 class ProtocolEvalCallback(BaseCallback):
@@ -127,7 +127,7 @@ class ProtocolEvalCallback(BaseCallback):
     def _evaluate_point(self) -> dict[str, Any]:
         result = self._evaluate(self.seeds, ["DFENV"])["DFENV"]
         point = {"step": int(self.num_timesteps), "wall_time": time.time() - self._start,
-                 **{key: result[key]["mean"] for key in _METRICS}, "return": result["return"]["mean"]}
+                 **{key: result[key]["mean"] for key in METRICS}, "return": result["return"]["mean"]}
         for axis, value in zip("xyz", point["aae"]):
             self.logger.record(f"protocol/aae_{axis}", value)
         for axis, value in zip("xyz", point["rmse"]):
