@@ -63,14 +63,13 @@ def tracking_metrics(errors: np.ndarray, torques: np.ndarray) -> TrackingMetrics
 
 
 def torque_rate(torques: np.ndarray) -> np.ndarray:
-    """Mean |τ(t) − τ(t − 1)| per joint of torques (T, J), N·m per control step (zeros for T < 2)."""
+    """Mean ``|τ(t) − τ(t − 1)|`` per joint of torques (T, J), N·m per control step (zeros for T < 2)."""
     torques = np.asarray(torques, dtype=np.float64)
     if torques.ndim != 2:
         raise ValueError(f"torques must have shape (T, J), got {torques.shape}")
     if torques.shape[0] < 2:
         return np.zeros(torques.shape[1])
     return np.mean(np.abs(np.diff(torques, axis=0)), axis=0)
-
 
 
 def geometric_floor(n_steps: int = 3000, dt: float = 0.01) -> TrackingMetrics:

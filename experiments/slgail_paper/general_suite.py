@@ -19,7 +19,7 @@ observation, its reward and physics as the agent was trained with, see
 * ``starts``: the paper's circle from each of :data:`~phantom_omni.tasks.HELD_OUT_STARTS` (at rest).
 
 All but ``protocol/DENV`` are disturbance-free. Per case and agent: AAE, RMSE (mm) per axis, AAT (N·m)
-per joint (Eqs. 27–29) and the torque rate (mean |Δτ| per control step, N·m: chatter), each the mean over the
+per joint (Eqs. 27–29) and the torque rate (mean ``|Δτ|`` per control step, N·m: chatter), each the mean over the
 case's seeds, and the ratio of each to computed torque's
 (:class:`~phantom_omni.controllers.ComputedTorqueController`, run always). The issue's target for the
 general agents is marked per cell: AAE ≤ max(2 × computed torque's, 3 mm).
