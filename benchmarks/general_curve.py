@@ -88,27 +88,32 @@ def curve_title(label: str, width: int = 75) -> str:
     return textwrap.fill(f"{label} on the generalisation suite", width) + "\n(dashed: computed torque, dotted: 3 mm)"
 
 
+def _mean_or_none(case: dict, metric: str) -> list[float] | None:
+    """A suite case's mean of ``metric``, or ``None`` for a result saved before the metric existed."""
+    return case[metric]["mean"] if metric in case else None
+
+
 def curve(output: Path, label: str) -> dict:
     """``curve.{json,md,png}`` from every ``checkpoint_<N>.json`` in ``output`` (named ``label``, whatever
     label each checkpoint was evaluated under)."""
-    points, yardsticks = [], []
-    for path in output.glob("checkpoint_*.json"):
-        result = json.loads(path.read_text())
+    results = [(json.loads(path.read_text()), path) for path in output.glob("checkpoint_*.json")]
+    results.sort(key=lambda pair: pair[0]["checkpoint"]["steps"])
+    points = []
+    for result, path in results:
         try:
             evaluated = learned_agent(result)
         except ValueError as error:
             raise ValueError(f"{path}: {error}") from None
         agent = result["agents"][evaluated]
+        protocol = agent["cases"]["protocol DFENV"]
         points.append({"steps": result["checkpoint"]["steps"], "wall_time_s": result["checkpoint"]["wall_time_s"],
                        "aae": family_means(result, evaluated), "within_target": list(cells_within_target(agent)),
-                       "protocol_dfenv_aae": agent["cases"]["protocol DFENV"]["aae"]["mean"],
+                       "protocol_dfenv_aae": protocol["aae"]["mean"],
                        "protocol_denv_aae": agent["cases"]["protocol DENV"]["aae"]["mean"],
-                       "protocol_dfenv_aat": agent["cases"]["protocol DFENV"]["aat"]["mean"],
-                       "protocol_dfenv_torque_rate": agent["cases"]["protocol DFENV"].get("torque_rate", {}).get("mean")})
-        yardsticks.append((result["checkpoint"]["steps"], result))
-    points.sort(key=lambda p: p["steps"])
-    if yardsticks:  # computed torque as the newest result has it (older ones may lack the torque rate)
-        newest = max(yardsticks, key=lambda pair: pair[0])[1]
+                       "protocol_dfenv_aat": protocol["aat"]["mean"],
+                       "protocol_dfenv_torque_rate": _mean_or_none(protocol, "torque_rate")})
+    if results:  # computed torque as the newest result has it (older ones may lack the torque rate)
+        newest = results[-1][0]
         yard = family_means(newest, newest["yardstick"])
         yard_cases = newest["agents"][newest["yardstick"]]["cases"]
     payload = {"label": label, "points": points, "computed_torque_aae": yard if points else None}
@@ -133,7 +138,7 @@ def curve(output: Path, label: str) -> dict:
         dfenv = yard_cases["protocol DFENV"]
         lines.append(f"| computed torque | – | {fmt(dfenv['aae']['mean'])} | "
                      f"{fmt(yard_cases['protocol DENV']['aae']['mean'])} | " + " | ".join(fmt(yard[f]) for f in FAMILIES[1:])
-                     + f" | | {torque(dfenv['aat']['mean'])} | {torque(dfenv.get('torque_rate', {}).get('mean'))} |")
+                     + f" | | {torque(dfenv['aat']['mean'])} | {torque(_mean_or_none(dfenv, 'torque_rate'))} |")
     (output / "curve.md").write_text("\n".join(lines) + "\n")
     if points:
         fig, ax = plt.subplots(figsize=(6.5, 3.8), layout="constrained")
