@@ -4,7 +4,8 @@
         --output benchmarks/results/general/sac_seed0
 
 For every ``--save-freq`` checkpoint ``rl_model_<N>_steps.zip`` of the run folder with N a multiple of
-``--every`` (and the final ``<env>.zip`` with ``--final``) that has no result yet in ``--output``, runs
+``--every``, or N one of ``--steps`` when given (and the final ``<env>.zip`` with ``--final``), that has no
+result yet in ``--output``, runs
 ``slgail_paper.general_suite`` (the agent with its own checkpoint's VecNormalize statistics, and computed
 torque) and writes ``checkpoint_<N>.{json,md,png}``; then rebuilds ``curve.{json,md,png}`` from every
 result there: per checkpoint the training wall time (the checkpoint file's time minus the run's start in
@@ -165,6 +166,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--algo", required=True)
     parser.add_argument("--label", default="general SAC")
     parser.add_argument("--every", type=int, default=50_000)
+    parser.add_argument("--steps", type=int, nargs="+", default=None,
+                        help="score exactly these checkpoints (step counts) instead of every --every")
     parser.add_argument("--final", action="store_true", help="also the run's final model (<env>.zip)")
     parser.add_argument("--wall-offset", type=float, nargs="*", default=None,
                         help="seconds to add to each run folder's wall times (default: each resumed folder's "
@@ -181,7 +184,8 @@ def main(argv: list[str] | None = None) -> None:
     yardstick = None  # computed torque's suite result: the same at every checkpoint, so evaluated once
     for run, offset in zip(args.run, offsets):
         start = run_start(run)
-        found = [(steps, path) for steps, path in checkpoint_steps(run) if steps % args.every == 0]
+        found = [(steps, path) for steps, path in checkpoint_steps(run)
+                 if (steps in args.steps if args.steps else steps % args.every == 0)]
         if args.final and (run / f"{ENV}.zip").exists():
             found.append((None, run / f"{ENV}.zip"))
         for steps, path in sorted(found, key=lambda f: (f[0] is None, f[0] or 0)):

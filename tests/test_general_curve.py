@@ -105,6 +105,9 @@ def test_main_evaluates_computed_torque_once_and_skips_done_checkpoints(general_
     assert [p["steps"] for p in json.loads((output / "curve.json").read_text())["points"]] == [10_000, 20_000]
     general_curve.main(argv)
     assert calls == {"yardstick": 1, "load": 2}
+    general_curve.main([str(run), "--algo", "sac", "--steps", "25000", "20000", "--output", str(output)])
+    assert calls == {"yardstick": 2, "load": 3}  # only 25k was new
+    assert [p["steps"] for p in json.loads((output / "curve.json").read_text())["points"]] == [10_000, 20_000, 25_000]
 
 
 def test_main_needs_one_wall_offset_per_run_folder(general_curve, tmp_path, capsys):
