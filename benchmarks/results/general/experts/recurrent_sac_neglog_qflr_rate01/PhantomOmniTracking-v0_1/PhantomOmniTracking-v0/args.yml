@@ -1,0 +1,88 @@
+!!python/object/apply:collections.OrderedDict
+- - - algo
+    - recurrent_sac
+  - - conf_file
+    - /work/runs/logs/recurrent_sac__neglog_qflr_rate01__seed0/zoo_config.yml
+  - - device
+    - auto
+  - - env
+    - PhantomOmniTracking-v0
+  - - env_kwargs
+    - max_episode_steps: 500
+      reward: negative_log
+  - - eval_env_kwargs
+    - null
+  - - eval_episodes
+    - 5
+  - - eval_freq
+    - -1
+  - - gym_packages
+    - []
+  - - hyperparams
+    - null
+  - - log_folder
+    - /work/runs/logs/recurrent_sac__neglog_qflr_rate01__seed0
+  - - log_interval
+    - -1
+  - - max_total_trials
+    - null
+  - - n_eval_envs
+    - 1
+  - - n_evaluations
+    - null
+  - - n_jobs
+    - 1
+  - - n_startup_trials
+    - 10
+  - - n_timesteps
+    - 300000
+  - - n_trials
+    - 500
+  - - no_optim_plots
+    - false
+  - - num_threads
+    - 1
+  - - optimization_log_path
+    - null
+  - - optimize_hyperparameters
+    - false
+  - - progress
+    - false
+  - - pruner
+    - median
+  - - sampler
+    - tpe
+  - - save_freq
+    - 10000
+  - - save_replay_buffer
+    - false
+  - - seed
+    - 0
+  - - storage
+    - null
+  - - study_name
+    - null
+  - - tensorboard_log
+    - ''
+  - - track
+    - false
+  - - trained_agent
+    - /work/runs/logs/recurrent_sac__neglog_qflr_rate01__seed0/recurrent_sac/PhantomOmniTracking-v0_2/rl_model_240000_steps.zip
+  - - trial_id
+    - null
+  - - truncate_last_trajectory
+    - true
+  - - uuid
+    - false
+  - - vec_env
+    - dummy
+  - - verbose
+    - 1
+  - - wandb_entity
+    - null
+  - - wandb_group
+    - null
+  - - wandb_project_name
+    - sb3
+  - - wandb_tags
+    - []
