@@ -99,7 +99,8 @@ def _ended_terminal(trajectory: Any) -> bool:
 
 
 def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gym.Env | None = None,
-                        env_id: str | None = None, env_kwargs: Mapping[str, Any] | None = None) -> Path:
+                        env_id: str | None = None, env_kwargs: Mapping[str, Any] | None = None,
+                       provenance: Mapping[str, Any] | None = None) -> Path:
     """Save with ``imitation.data.serialize.save`` (infos dropped) atomically, plus a metadata file.
 
     The folder is written next to ``path`` and renamed into place, so an interrupted save never
@@ -112,6 +113,8 @@ def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gy
         are recorded in the metadata, so that a training env whose reward differs can be told apart
     :param env_id: gym id of the recording env (default: ``env``'s)
     :param env_kwargs: the options the recording env was made with
+    :param provenance: what made the set, e.g. ``{"command": "python -m ... --episodes 300"}`` (JSON-serialisable),
+        stored as the metadata's ``provenance`` so that an agent trained on the set can say how to make it again
     """
     import datasets
     from imitation.data import serialize
@@ -141,6 +144,8 @@ def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gy
         }
         if env is not None:
             meta["reward_wrappers"] = reward_wrappers(env)
+        if provenance:
+            meta["provenance"] = dict(provenance)
         (tmp / "data" / META_FILE).write_text(json.dumps(meta, indent=1, default=str))
         if target.exists():
             backup = target.with_name(f".{target.name}.old")

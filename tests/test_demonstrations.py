@@ -30,7 +30,9 @@ def test_collect_save_load_round_trip(tmp_path, pendulum_demos):
     assert all(t.infos is None for t in pendulum_demos)
     path = save_demonstrations(pendulum_demos, tmp_path / "demos", env_id="Pendulum-v1")
     meta = json.loads((path / META_FILE).read_text())
-    assert meta["n_transitions"] == 600 and meta["observation_shape"] == [3]
+    assert meta["n_transitions"] == 600 and meta["observation_shape"] == [3] and "provenance" not in meta
+    made = save_demonstrations(pendulum_demos, tmp_path / "made", env_id="Pendulum-v1", provenance={"command": "make it"})
+    assert json.loads((made / META_FILE).read_text())["provenance"] == {"command": "make it"}
     loaded = load_demonstrations(path, gym.make("Pendulum-v1"))
     for a, b in zip(pendulum_demos, loaded):
         np.testing.assert_allclose(a.obs, b.obs)
@@ -212,6 +214,26 @@ def test_the_recording_envs_reward_wrappers_are_in_the_sets_metadata(tmp_path):
     main(["--agent", "computed_torque", "--episodes", "1", "--env-kwargs", '{"max_episode_steps": 10}',
           "--env-wrapper", "null", "--output", str(tmp_path / "plain")])
     assert demonstration_meta(tmp_path / "plain")["reward_wrappers"] == []
+
+
+def test_the_set_records_the_command_that_made_it(tmp_path):
+    """The CLI writes its own command line into the metadata's ``provenance``: run again, it makes the same set."""
+    import shlex
+
+    from sb3_slgail.demonstrations import demonstration_meta
+    from slgail_paper.demonstrations import main
+
+    args = ["--agent", "computed_torque", "--episodes", "2", "--seed", "7", "--env-kwargs", '{"max_episode_steps": 10}',
+            "--output", str(tmp_path / "first")]
+    main(args)
+    command = demonstration_meta(tmp_path / "first")["provenance"]["command"]
+    assert command.startswith("python -m slgail_paper.demonstrations ")
+    again = shlex.split(command)[3:]
+    assert again == args
+    again[-1] = str(tmp_path / "second")
+    main(again)
+    first, second = load_demonstrations(tmp_path / "first"), load_demonstrations(tmp_path / "second")
+    assert all(np.array_equal(a.acts, b.acts) for a, b in zip(first, second, strict=True))
 
 
 def test_a_wrapper_that_does_not_exist_is_one_line(tmp_path, capsys):

@@ -222,7 +222,9 @@ def test_a_sweep_trains_through_the_zoo_resumes_and_exports(recipe, tmp_path):
     exported = tmp_path / "agents" / "sac" / "PhantomOmniTracking-v0_1"
     assert (exported / "PhantomOmniTracking-v0" / "vecnormalize.pkl").is_file() and (exported / CURVE_FILE).is_file()
     assert not list(exported.glob("rl_model_*"))
-    assert "python train.py --algo sac" in (exported / "command.txt").read_text()
+    told = (exported / "command.txt").read_text()
+    assert "python train.py --algo sac" in told and f"copied from LOGS/{run.run_folders()[-1].relative_to(logs)}" in told
+    assert "demonstrations (" not in told  # this run learnt from none
     exported_curve = read_curve(exported)  # the whole run's, not only its last folder's
     assert [p["step"] for p in exported_curve["curve"]] == [300, 600, 900]
     assert exported_curve["start_step"] == 0 and exported_curve["resumed_at"] == [600] and exported_curve["complete"]
@@ -250,6 +252,22 @@ def test_a_sweep_trains_through_the_zoo_resumes_and_exports(recipe, tmp_path):
     with pytest.raises(SystemExit, match="no checkpoint rl_model_450_steps.zip"):
         recipe.main([*export_args[:-1], str(tmp_path / "at450"), "--checkpoint", "450"])
     assert not (tmp_path / "at450").exists()
+
+
+def test_an_exported_agent_says_how_its_demonstrations_were_recorded(tmp_path):
+    """``command.txt`` of an agent that learnt from demonstrations carries the command their metadata recorded, or
+    says that the set does not record one, or that its metadata is unreadable; the export goes through either way."""
+    from imitation.data.types import Trajectory
+
+    from sb3_slgail.demonstrations import META_FILE, save_demonstrations
+
+    one = [Trajectory(obs=np.zeros((3, 2)), acts=np.zeros((2, 1)), infos=None, terminal=True)]
+    made = save_demonstrations(one, tmp_path / "made", provenance={"command": "python -m record --episodes 300"})
+    assert sweep._demonstrations_line(str(made)) == f"demonstrations ({made}): python -m record --episodes 300"
+    bare = save_demonstrations(one, tmp_path / "bare")
+    assert "does not record the command" in sweep._demonstrations_line(str(bare))
+    (bare / META_FILE).write_text("{not json")
+    assert "metadata is unreadable" in sweep._demonstrations_line(str(bare))
 
 
 def test_a_snapshot_without_replay_buffer_resumes_the_run_elsewhere(recipe, tmp_path):

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -48,12 +50,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--output", type=Path, required=True)
     parser.add_argument("--verbose", action="store_true",
                         help="on an error, the traceback instead of one line (also: SB3_SLGAIL_TRACEBACK=1)")
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)
     with one_line_errors(args.verbose, status=2):
-        _record(args)
+        _record(args, command=shlex.join(["python", "-m", "slgail_paper.demonstrations", *argv]))
 
 
-def _record(args: argparse.Namespace) -> None:
+def _record(args: argparse.Namespace, command: str) -> None:
     agent = load_agent(args.agent, env_id=args.env)
     env_kwargs, starts = split_legacy_env_kwargs({**agent.env_kwargs, **(args.env_kwargs or {})})
     spec = getattr(args, "env_wrapper", agent.env_wrapper)
@@ -67,7 +70,8 @@ def _record(args: argparse.Namespace) -> None:
     trajectories = collect_demonstrations(policy, args.env, args.episodes, args.seed, env_kwargs, agent.vec_normalize_path,
                                           env_wrapper=env_wrapper)
     recording_env = env_wrapper(gym.make(args.env, **env_kwargs)) if env_wrapper else gym.make(args.env, **env_kwargs)
-    out = save_demonstrations(trajectories, args.output, recording_env, args.env, env_kwargs)
+    out = save_demonstrations(trajectories, args.output, recording_env, args.env, env_kwargs,
+                              provenance={"command": command})
     returns = [float(np.sum(t.rews)) for t in trajectories]
     print(f"saved {len(trajectories)} episodes ({sum(len(t.acts) for t in trajectories)} transitions) to {out}; "
           f"return mean {np.mean(returns):.2f} ± {np.std(returns):.2f}")

@@ -35,6 +35,7 @@ import yaml
 
 from phantom_omni.registration import DFENV_ID
 from sb3_slgail.checkpoints import Checkpoint, latest_checkpoint
+from sb3_slgail.demonstrations import DemonstrationError, demonstration_meta
 from sb3_slgail.files import atomic_write
 from sb3_slgail.runs import clean_leftovers, differing_keys
 from sb3_slgail.zoo import ZOO_CONFIGS
@@ -561,10 +562,25 @@ def export(run: SweepRun, to: Path, steps: int, results: Path, checkpoint: Optio
         aae = np.round(np.asarray(point.get("aae", [np.nan] * 3)) * 1e3, 1)
         trained = (f"the checkpoint at {checkpoint} steps (not the final model), {point.get('wall_time', float('nan')):.0f} s "
                    f"into the training; DFENV AAE at it (mm, the training's protocol evaluation): {aae.tolist()}")
-    lines = [command, f"copied from {source}", trained,
+    lines = [command, f"copied from LOGS/{Path(source).relative_to(run.logs)}", trained,
              f"{CURVE_FILE}: the deterministic paper-protocol evaluations during training"]
+    if record.get("demonstrations"):
+        lines.append(_demonstrations_line(record["demonstrations"]))
     (target / "command.txt").write_text("\n".join(lines) + "\n")
     return target
+
+
+def _demonstrations_line(folder: str) -> str:
+    """``command.txt``'s line on the demonstrations a run learnt from: the command that recorded them, from the
+    set's metadata (:func:`sb3_slgail.demonstrations.save_demonstrations`'s ``provenance``), so that the exported
+    agent can be trained again without the sweep's folders."""
+    try:
+        made_by = (demonstration_meta(folder).get("provenance") or {}).get("command")
+    except DemonstrationError as exc:
+        return f"demonstrations ({folder}): their metadata is unreadable ({exc})"
+    if not made_by:
+        return f"demonstrations ({folder}): the set does not record the command that made it"
+    return f"demonstrations ({folder}): {made_by}"
 
 
 _RUN_FOLDER_FILES = (CURVE_FILE, "0.monitor.csv", "{env}/config.yml", "{env}/args.yml", "{env}/command.txt")

@@ -16,7 +16,7 @@
 # (SAC-LSTM) the shipped agents learnt from, trained-agents/general/recurrent_sac's seed 1:
 #   python -m slgail_paper.demonstrations \
 #       --agent recurrent_sac:trained-agents/general/recurrent_sac/PhantomOmniTracking-v0_2 \
-#       --episodes 100 --seed 500 --output demos/general
+#       --episodes 300 --seed 500 --output demos/general
 #   python train.py --algo sac_gail --env PhantomOmniTracking-v0 -conf sb3_slgail/zoo_configs/general/sac_gail.yml \
 #       --seed 0 --num-threads 1 --save-freq 10000 -f logs/general
 #
