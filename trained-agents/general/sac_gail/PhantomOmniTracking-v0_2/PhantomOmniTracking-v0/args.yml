@@ -2,7 +2,7 @@
 - - - algo
     - sac_gail
   - - conf_file
-    - /work/runs/logs/sac_gail_rsacnl__negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50__seed1/zoo_config.yml
+    - /work/runs/logs/sac_gail_rsacnl300__negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50__seed1/zoo_config.yml
   - - device
     - auto
   - - env
@@ -19,9 +19,9 @@
   - - gym_packages
     - []
   - - hyperparams
-    - demonstrations: /work/runs/demos/general_rsacnl
+    - demonstrations: /work/runs/demos/rsacnl_300
   - - log_folder
-    - /work/runs/logs/sac_gail_rsacnl__negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50__seed1
+    - /work/runs/logs/sac_gail_rsacnl300__negdist_awac10_ent0_trunkfrozen_warm_frozen_ls1k_exp50__seed1
   - - log_interval
     - -1
   - - max_total_trials

@@ -20,7 +20,7 @@
   - - critic_warmup_steps
     - 10000
   - - demonstrations
-    - /work/runs/demos/general_rsacnl
+    - /work/runs/demos/rsacnl_300
   - - disc_batch_size
     - 256
   - - disc_learning_rate
