@@ -487,3 +487,29 @@ def test_a_failed_stage_is_one_line_with_the_trainings_own_error(tmp_path: Path)
                                                       f"{ENV_ID} with env_kwargs"), message
     assert message.endswith(f"(its log: {tmp_path / 'logs' / 'sac_seed0.log'})")
     assert not list((tmp_path / "runs").rglob(f"{ENV_ID}_*"))  # no run folder left by the failed training
+
+
+def test_the_report_records_the_checkout_as_it_was_when_the_run_started(monkeypatch, tmp_path: Path) -> None:
+    """Edits made while a run evaluates (or trains) are not what made its numbers: the report keeps the start state."""
+    from slgail_paper.reproduce import cli
+
+    states = iter([{"commit": "a" * 40, "dirty": False}])
+    monkeypatch.setattr(cli, "git_state", lambda: next(states, {"commit": "b" * 40, "dirty": True}))
+    from types import SimpleNamespace
+
+    monkeypatch.setattr(cli, "shipped_agents", lambda folder, algorithms: [SimpleNamespace(seed=0)])
+
+    def evaluate(agents, eval_seeds, echo):
+        cli.git_state()  # the tree changes during the run
+        return "the evaluation"
+
+    recorded = {}
+
+    def write_report(out, evaluation, agents, **kwargs):
+        recorded.update(kwargs)
+        return {"verdicts": {}}
+
+    monkeypatch.setattr(cli, "evaluate_agents", evaluate)
+    monkeypatch.setattr(cli, "write_report", write_report)
+    cli.run(["--agents", str(tmp_path), "--output", str(tmp_path / "out"), "--no-rerun", "--no-suite"])
+    assert recorded["git"] == {"commit": "a" * 40, "dirty": False}

@@ -16,7 +16,8 @@ from slgail_paper.reproduce import __doc__ as DOC  # noqa: E402
 from slgail_paper.reproduce.budgets import ALGORITHMS, BUDGETS  # noqa: E402
 from sb3_slgail.cli import OneLineArgumentParser, one_line_errors  # noqa: E402
 from slgail_paper.reproduce.pipeline import StageError, plan, run_stages, stage_wall_times  # noqa: E402
-from slgail_paper.reproduce.report import evaluate_agents, evaluate_suite, pipeline_agents, shipped_agents, write_report  # noqa: E402
+from slgail_paper.reproduce.report import (  # noqa: E402
+    evaluate_agents, evaluate_suite, git_state, pipeline_agents, shipped_agents, write_report)
 
 SHIPPED = Path("trained-agents")
 """Where the shipped agents are looked for by default: ``trained-agents/`` of the current folder (the repository
@@ -70,6 +71,7 @@ def _run(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
 
     command = "python -m slgail_paper.reproduce " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
     started = time.time()
+    git = git_state()  # the code and agents this run reads; edits made while it runs are not theirs
     budget = BUDGETS[args.budget] if args.train else None
     out = args.output or Path("results") / (args.budget if args.train else "shipped")
     if args.jobs < 1 or args.seeds < 1:
@@ -107,7 +109,7 @@ def _run(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
         sys.exit(f"error: {exc}")
     results = write_report(out, evaluation, agents, mode="trained here" if args.train else "shipped agents",
                            budget=budget, seeds=seeds, eval_seeds=eval_seeds, stage_walls=walls, command=command,
-                           rerun=not args.no_rerun, suite=suite, echo=lambda m: print(m, flush=True))
+                           rerun=not args.no_rerun, suite=suite, git=git, echo=lambda m: print(m, flush=True))
     print(f"[reproduce] done in {time.time() - started:.0f} s; verdicts:", flush=True)
     for text in results["verdicts"].values():
         print("  " + text, flush=True)

@@ -194,7 +194,9 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def _git_commit() -> dict[str, Any]:
+def git_state() -> dict[str, Any]:
+    """The checkout's commit and whether tracked files differ from it (``None`` for both outside a git checkout)."""
+
     here = Path(__file__).resolve().parent
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10)
@@ -244,16 +246,19 @@ def _suite_section(suite: Mapping[str, Any]) -> list[str]:
 def write_report(out: Path, evaluation: Evaluation, agents: Sequence[AgentRun], *, mode: str,
                  budget: Budget | None, seeds: Sequence[int], eval_seeds: Sequence[int],
                  stage_walls: Mapping[str, float] | None = None, command: str = "", rerun: bool = True,
-                 suite: Mapping[str, Any] | None = None, echo: Callable[[str], None] = print) -> dict[str, Any]:
+                 suite: Mapping[str, Any] | None = None, git: Mapping[str, Any] | None = None,
+                 echo: Callable[[str], None] = print) -> dict[str, Any]:
     """Write results.json, report.md, the figures and the Rerun recording to ``out``; return the results.
 
     :param suite: the result of :func:`evaluate_suite`, written as ``general_suite.{json,md,png}`` and summarised
         in the report (``None``: no suite section)
+    :param git: the checkout's :func:`git_state` when the run started, which is what trained and evaluated the
+        agents (``None``: taken now, before anything is written)
     """
 
-    # The tree's state before this function writes anything: the run folder may hold tracked files (the
-    # committed benchmarks/results/shipped/), which the figures below overwrite.
-    git = _git_commit()
+    # Never after writing: the run folder may hold tracked files (the committed benchmarks/results/shipped/),
+    # which the figures below overwrite.
+    git = dict(git_state() if git is None else git)
     out.mkdir(parents=True, exist_ok=True)
     seed_of = {shown_path(agent.folder): agent.seed for agent in agents}
     curves: dict[str, list[Curve]] = {}
