@@ -35,6 +35,15 @@ sac:
       - phantom_omni.wrappers.RandomTasks: {protocol_share: 0.1, near_start_share: 0.3, disturbance_share: 0.3,
                                             disturbance_probability: 0.2}
       - phantom_omni.wrappers.TorqueRatePenalty: {weight: 0.1}
+  # the shipped reward exp with the same penalty (neglog_rate01 is smooth but learns fewer cells than exp; which of
+  # the two changes costs them): near the curve exp's slope is ς/ϵ · r ≈ 75 per metre, neglog's 100, so 0.1 prices
+  # chattering about alike in both
+  exp_rate01:
+    base: general
+    env_wrapper:
+      - phantom_omni.wrappers.RandomTasks: {protocol_share: 0.1, near_start_share: 0.3, disturbance_share: 0.3,
+                                            disturbance_probability: 0.2}
+      - phantom_omni.wrappers.TorqueRatePenalty: {weight: 0.1}
 
 recurrent_sac:
   # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor and reward negative_log (every
