@@ -103,8 +103,7 @@ def main(argv: list[str] | None = None) -> dict:
         ro = rollout(agent.policy, seeds=[0], env_kwargs=agent.env_kwargs, vec_normalize=vn)
         agents[spec] = torque_split(ro.torques[0], ro.errors[0], args.horizon)
     floor = inverse_dynamics_torque(PaperReference(), n_steps * dt, dt, elbow=elbow)
-    command = "python benchmarks/torque_transient.py" + ("" if argv is None and len(sys.argv) == 1 else " " + shlex.join(
-        sys.argv[1:] if argv is None else argv))
+    command = shlex.join(["python", "benchmarks/torque_transient.py", *(sys.argv[1:] if argv is None else argv)])
     result = {"command": command, "horizon": args.horizon, "n_steps": n_steps, "agents": agents,
               "inverse_dynamics_mean_abs_torque": floor.tolist()}
 

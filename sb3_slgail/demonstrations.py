@@ -100,7 +100,7 @@ def _ended_terminal(trajectory: Any) -> bool:
 
 def save_demonstrations(trajectories: Sequence, path: str | os.PathLike, env: gym.Env | None = None,
                         env_id: str | None = None, env_kwargs: Mapping[str, Any] | None = None,
-                       provenance: Mapping[str, Any] | None = None) -> Path:
+                        provenance: Mapping[str, Any] | None = None) -> Path:
     """Save with ``imitation.data.serialize.save`` (infos dropped) atomically, plus a metadata file.
 
     The folder is written next to ``path`` and renamed into place, so an interrupted save never
