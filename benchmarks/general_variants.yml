@@ -44,6 +44,17 @@ sac:
       - phantom_omni.wrappers.RandomTasks: {protocol_share: 0.1, near_start_share: 0.3, disturbance_share: 0.3,
                                             disturbance_probability: 0.2}
       - phantom_omni.wrappers.TorqueRatePenalty: {weight: 0.1}
+  # exp_rate01 with the penalty off until step 100k (when every exp seed had left the joint limit and tracked the
+  # held-out references to ~20 mm), rising linearly to 0.1 by 200k: learn to reach the curve first, then smooth
+  exp_rate01_late:
+    base: general
+    env_wrapper:
+      - phantom_omni.wrappers.RandomTasks: {protocol_share: 0.1, near_start_share: 0.3, disturbance_share: 0.3,
+                                            disturbance_probability: 0.2}
+      - phantom_omni.wrappers.TorqueRatePenalty: {weight: 0.0}
+    callback:
+      - sb3_slgail.callbacks.DivergenceCallback
+      - slgail_paper.curriculum.TorqueRatePenaltyScheduleCallback: {weight: [0.0, 0.1], start: 100000, end: 200000}
 
 recurrent_sac:
   # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor and reward negative_log (every

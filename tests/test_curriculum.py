@@ -1,4 +1,5 @@
-"""A curriculum over the general task distribution: RandomTasks.set_distribution and TaskCurriculumCallback."""
+"""Curricula over training: RandomTasks.set_distribution and TaskCurriculumCallback; TorqueRatePenalty.set_weight and
+TorqueRatePenaltyScheduleCallback."""
 
 import gymnasium as gym
 import pytest
@@ -8,7 +9,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from phantom_omni import DFENV_ID, RandomTasks
-from slgail_paper.curriculum import SCHEDULABLE, TaskCurriculumCallback
+from phantom_omni.wrappers import TorqueRatePenalty
+from slgail_paper.curriculum import SCHEDULABLE, TaskCurriculumCallback, TorqueRatePenaltyScheduleCallback
 
 
 def _kinds(env, n=40, seed=0):
@@ -106,3 +108,80 @@ def test_the_zoo_builds_it_from_a_config_entry():
     (cb,) = get_callback_list({"callback": [{"slgail_paper.curriculum.TaskCurriculumCallback": {
         "steps": 1000, "schedule": {"near_start_share": [1.0, 0.3]}}}]})
     assert isinstance(cb, TaskCurriculumCallback) and cb.schedule == {"near_start_share": (1.0, 0.3)}
+
+
+# --------------------------------------------------------------------- the torque-rate penalty's weight
+
+def test_the_penalty_weight_is_constant_before_start_linear_to_end_and_constant_after():
+    cb = TorqueRatePenaltyScheduleCallback(weight=[0.0, 0.1], start=100, end=300)
+    w = lambda step: cb.values(step)["torque_rate_penalty_weight"]  # noqa: E731
+    assert [w(0), w(100)] == [0.0, 0.0]
+    assert w(200) == pytest.approx(0.05) and w(250) == pytest.approx(0.075)
+    assert w(300) == pytest.approx(0.1) and w(10_000) == pytest.approx(0.1)
+    assert TorqueRatePenaltyScheduleCallback(weight=[0.2, 0.0], start=0, end=10).values(5) == pytest.approx(
+        {"torque_rate_penalty_weight": 0.1})
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"weight": [0.1], "start": 0, "end": 10}, r"weight needs \[before, after\]"),
+    ({"weight": "0.1", "start": 0, "end": 10}, r"weight needs \[before, after\]"),
+    ({"weight": [0.0, -0.1], "start": 0, "end": 10}, "finite numbers >= 0, got -0.1"),
+    ({"weight": [0.0, float("nan")], "start": 0, "end": 10}, "finite numbers >= 0, got nan"),
+    ({"weight": [0.0, 0.1], "start": -1, "end": 10}, "start must be an int >= 0"),
+    ({"weight": [0.0, 0.1], "start": 10, "end": 10}, r"end \(10\) must come after start \(10\)"),
+    ({"weight": [0.0, 0.1], "start": 0, "end": 2.5}, "end must be an int"),
+    ({"weight": [0.0, 0.1], "start": 0, "end": 10, "update_every": 0}, "update_every must be an int >= 1"),
+])
+def test_bad_penalty_schedules_are_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        TorqueRatePenaltyScheduleCallback(**kwargs)
+
+
+def _penalised_model(wrapped=True):
+    def make():
+        env = RandomTasks(gym.make(DFENV_ID, max_episode_steps=20))
+        return TorqueRatePenalty(env, weight=0.0) if wrapped else env
+
+    venv = VecNormalize(DummyVecEnv([make]), norm_reward=False)
+    return SAC("MlpPolicy", venv, policy_kwargs={"net_arch": [8]}, learning_starts=10, buffer_size=500, seed=0)
+
+
+class _PenaltySpy(BaseCallback):
+    """Records every step's charged penalty and the env's weight."""
+
+    def __init__(self, seen):
+        super().__init__()
+        self.seen = seen
+
+    def _on_step(self):
+        info = self.locals["infos"][0]
+        weight = self.training_env.get_attr("weight")[0]
+        self.seen.append((self.num_timesteps, weight, info["torque_rate_penalty"]))
+        return True
+
+
+def test_the_penalty_callback_sets_the_weight_the_reward_is_charged_with_and_a_resume_continues_it():
+    model = _penalised_model()
+    cb = TorqueRatePenaltyScheduleCallback(weight=[0.0, 0.4], start=20, end=60, update_every=10)
+    seen = []
+    model.learn(50, callback=[cb, _PenaltySpy(seen)])
+    # the weight of each update (every 10 steps) until the next: 0 up to step 29, then 0.1, 0.2, 0.3 at step 50
+    weights = {step: round(weight, 6) for step, weight, _ in seen}
+    assert [weights[s] for s in (1, 29, 30, 39, 40, 50)] == [0.0, 0.0, 0.1, 0.1, 0.2, 0.3]
+    assert all(cost == 0.0 for step, _, cost in seen if step < 30)
+    assert any(cost > 0.0 for step, _, cost in seen if step >= 30)
+    model.learn(30, callback=cb, reset_num_timesteps=False)
+    assert model.get_env().get_attr("weight")[0] == pytest.approx(0.4)
+
+
+def test_the_penalty_callback_needs_the_penalty_wrapper():
+    model = _penalised_model(wrapped=False)
+    with pytest.raises(ValueError, match="needs the training env wrapped in phantom_omni.wrappers.TorqueRatePenalty"):
+        model.learn(5, callback=TorqueRatePenaltyScheduleCallback(weight=[0.0, 0.1], start=0, end=10))
+
+
+def test_the_zoo_builds_the_penalty_schedule_from_a_config_entry():
+    (cb,) = get_callback_list({"callback": [{"slgail_paper.curriculum.TorqueRatePenaltyScheduleCallback": {
+        "weight": [0.0, 0.1], "start": 100000, "end": 200000}}]})
+    assert isinstance(cb, TorqueRatePenaltyScheduleCallback) and (cb.start, cb.end, cb.weight) == (100000, 200000,
+                                                                                                  (0.0, 0.1))

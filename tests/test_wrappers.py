@@ -203,6 +203,23 @@ def test_torque_rate_penalty_off_and_bad_weights():
             TorqueRatePenalty(gym.make(DFENV_ID), weight=bad)
 
 
+def test_torque_rate_penalty_set_weight_charges_the_new_weight_from_the_next_step():
+    from phantom_omni.wrappers import TorqueRatePenalty
+
+    env = TorqueRatePenalty(gym.make(DFENV_ID), weight=0.0)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1.0, 0.0, 0.0]))
+    assert info["torque_rate_penalty"] == 0.0
+    assert env.set_weight(0.5) == 0.5 and env.weight == 0.5
+    _, _, _, _, info = env.step(np.array([-1.0, 0.0, 0.0]))
+    assert info["torque_rate_penalty"] == pytest.approx(0.5 * 2.0 / 5)  # |Δτ| 2 N·m over τ_max 5 N·m
+    for bad in (-0.1, float("nan"), "0.1", True):
+        with pytest.raises(ValueError, match="weight must be a finite number >= 0"):
+            env.set_weight(bad)
+    assert env.weight == 0.5  # a refused weight leaves it unchanged
+    assert gym.make(env.spec).weight == 0.0  # the spec keeps the weight the env was made with
+
+
 def test_torque_rate_penalty_composes_with_the_task_distribution_from_zoo_yaml():
     from rl_zoo3.utils import get_wrapper_class
 

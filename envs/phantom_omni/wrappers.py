@@ -225,6 +225,10 @@ class TorqueRatePenalty(gym.Wrapper, gym.utils.RecordConstructorArgs):
     ``changes_reward`` is true, so demonstrations recorded without this wrapper (or with another weight) are
     told apart from a training env with it (``sb3_slgail.common.env_spec.reward_wrappers``).
 
+    :meth:`set_weight` changes w during training (e.g. from a callback through ``VecEnv.env_method``, as
+    :class:`slgail_paper.curriculum.TorqueRatePenaltyScheduleCallback` does); the recorded constructor argument
+    stays the weight the env was made with.
+
     :param env: the environment (the Phantom Omni env or a wrapper of it)
     :param weight: w ≥ 0; 0 leaves the reward unchanged
     """
@@ -232,13 +236,23 @@ class TorqueRatePenalty(gym.Wrapper, gym.utils.RecordConstructorArgs):
     changes_reward = True
 
     def __init__(self, env: gym.Env, weight: float = 0.1):
-        if not (_is_number(weight) and np.isfinite(weight) and weight >= 0):
-            raise ValueError(f"TorqueRatePenalty: weight must be a finite number >= 0, got {weight!r}")
+        weight = self._checked(weight)
         gym.utils.RecordConstructorArgs.__init__(self, weight=weight)
         gym.Wrapper.__init__(self, env)
-        self.weight = float(weight)
+        self.weight = weight
         self._scale = 1.0 / float(env.unwrapped.torque_limit)
         self._previous = np.zeros(3)
+
+    @staticmethod
+    def _checked(weight: Any) -> float:
+        if not (_is_number(weight) and np.isfinite(weight) and weight >= 0):
+            raise ValueError(f"TorqueRatePenalty: weight must be a finite number >= 0, got {weight!r}")
+        return float(weight)
+
+    def set_weight(self, weight: float) -> float:
+        """Charge ``weight`` (w ≥ 0) from the next step on; returns it. A refused weight leaves w unchanged."""
+        self.weight = self._checked(weight)
+        return self.weight
 
     def reset(self, **kwargs: Any):
         self._previous = np.zeros(3)
