@@ -54,9 +54,11 @@ def _check_step(name: str, value: object, minimum: int) -> int:
 class _ScheduleCallback(BaseCallback):
     """Set scheduled values on the training envs at training start and every ``update_every`` env steps.
 
-    Subclasses give :meth:`values` (by ``num_timesteps``, so that a resumed run continues its schedule) and
-    :meth:`_set` (how the values reach the envs).
+    Subclasses give :meth:`values` (by ``num_timesteps``, so that a resumed run continues its schedule),
+    :meth:`_set` (how the values reach the envs) and ``wrapper``, the env wrapper :meth:`_set` needs.
     """
+
+    wrapper: str
 
     def __init__(self, update_every: int, verbose: int):
         super().__init__(verbose)
@@ -79,6 +81,13 @@ class _ScheduleCallback(BaseCallback):
         if self.verbose:
             print(f"Curriculum at step {step}: " + ", ".join(f"{k}={v:.3f}" for k, v in values.items()))
 
+    def _on_training_start(self) -> None:
+        try:
+            self._apply()
+        except AttributeError as exc:
+            raise ValueError(f"{type(self).__name__} needs the training env wrapped in {self.wrapper} (env_wrapper): "
+                             f"{exc}") from None
+
     def _on_step(self) -> bool:
         if self.num_timesteps // self.update_every != self._last_update // self.update_every:
             self._apply()
@@ -93,6 +102,8 @@ class TaskCurriculumCallback(_ScheduleCallback):
     :param update_every: set the values on the envs every this many env steps (and at training start)
     :param verbose: 1: print the values at each update
     """
+
+    wrapper = "phantom_omni.wrappers.RandomTasks"
 
     def __init__(self, schedule: Mapping[str, Sequence[float]], steps: int, update_every: int = 1000, verbose: int = 0):
         super().__init__(update_every, verbose)
@@ -118,13 +129,6 @@ class TaskCurriculumCallback(_ScheduleCallback):
     def _set(self, values: dict[str, float]) -> None:
         self.training_env.env_method("set_distribution", **values)
 
-    def _on_training_start(self) -> None:
-        try:
-            self._apply()
-        except AttributeError as exc:
-            raise ValueError("TaskCurriculumCallback needs the training env wrapped in "
-                             f"phantom_omni.wrappers.RandomTasks (env_wrapper): {exc}") from None
-
 
 class TorqueRatePenaltyScheduleCallback(_ScheduleCallback):
     """Move the weight of the training env's :class:`~phantom_omni.wrappers.TorqueRatePenalty` with the step.
@@ -138,6 +142,8 @@ class TorqueRatePenaltyScheduleCallback(_ScheduleCallback):
     :param update_every: set the weight on the envs every this many env steps (and at training start)
     :param verbose: 1: print the weight at each update
     """
+
+    wrapper = "phantom_omni.wrappers.TorqueRatePenalty"
 
     def __init__(self, weight: Sequence[float], start: int, end: int, update_every: int = 1000, verbose: int = 0):
         super().__init__(update_every, verbose)
@@ -158,10 +164,3 @@ class TorqueRatePenaltyScheduleCallback(_ScheduleCallback):
 
     def _set(self, values: dict[str, float]) -> None:
         self.training_env.env_method("set_weight", values["torque_rate_penalty_weight"])
-
-    def _on_training_start(self) -> None:
-        try:
-            self._apply()
-        except AttributeError as exc:
-            raise ValueError("TorqueRatePenaltyScheduleCallback needs the training env wrapped in "
-                             f"phantom_omni.wrappers.TorqueRatePenalty (env_wrapper): {exc}") from None
