@@ -63,10 +63,11 @@ def test_bad_schedules_are_named(kwargs, match):
     assert "near_start_share" in SCHEDULABLE and "reference_seeds" not in SCHEDULABLE
 
 
-def _model(wrapped=True, seed=0):
+def _model(wrapped=True, penalised=False, seed=0):
     def make():
         env = gym.make(DFENV_ID, max_episode_steps=20)
-        return RandomTasks(env) if wrapped else env
+        env = RandomTasks(env) if wrapped else env
+        return TorqueRatePenalty(env, weight=0.0) if penalised else env
 
     venv = VecNormalize(DummyVecEnv([make]), norm_reward=False)
     return SAC("MlpPolicy", venv, policy_kwargs={"net_arch": [8]}, learning_starts=10, buffer_size=500, seed=seed)
@@ -137,15 +138,6 @@ def test_bad_penalty_schedules_are_named(kwargs, match):
         TorqueRatePenaltyScheduleCallback(**kwargs)
 
 
-def _penalised_model(wrapped=True):
-    def make():
-        env = RandomTasks(gym.make(DFENV_ID, max_episode_steps=20))
-        return TorqueRatePenalty(env, weight=0.0) if wrapped else env
-
-    venv = VecNormalize(DummyVecEnv([make]), norm_reward=False)
-    return SAC("MlpPolicy", venv, policy_kwargs={"net_arch": [8]}, learning_starts=10, buffer_size=500, seed=0)
-
-
 class _PenaltySpy(BaseCallback):
     """Records every step's charged penalty and the env's weight."""
 
@@ -161,7 +153,7 @@ class _PenaltySpy(BaseCallback):
 
 
 def test_the_penalty_callback_sets_the_weight_the_reward_is_charged_with_and_a_resume_continues_it():
-    model = _penalised_model()
+    model = _model(penalised=True)
     cb = TorqueRatePenaltyScheduleCallback(weight=[0.0, 0.4], start=20, end=60, update_every=10)
     seen = []
     model.learn(50, callback=[cb, _PenaltySpy(seen)])
@@ -175,7 +167,7 @@ def test_the_penalty_callback_sets_the_weight_the_reward_is_charged_with_and_a_r
 
 
 def test_the_penalty_callback_needs_the_penalty_wrapper():
-    model = _penalised_model(wrapped=False)
+    model = _model()  # the task distribution, no penalty
     with pytest.raises(ValueError, match="needs the training env wrapped in phantom_omni.wrappers.TorqueRatePenalty"):
         model.learn(5, callback=TorqueRatePenaltyScheduleCallback(weight=[0.0, 0.1], start=0, end=10))
 
