@@ -56,6 +56,12 @@ sac:
       - sb3_slgail.callbacks.DivergenceCallback
       - slgail_paper.curriculum.TorqueRatePenaltyScheduleCallback: {weight: [0.0, 0.1], start: 100000, end: 200000}
 
+caps_sac:
+  # the shipped general SAC config (config: sac) trained by CAPSSAC: SAC whose actor loss also asks for consecutive
+  # and nearby-state actions close to each other (CAPS, lambda_T = lambda_S = 1, sigma 0.05 of VecNormalize's units),
+  # against the general SAC's chatter without a reward term (the torque-rate penalties cost cells)
+  exp_caps1: {base: general, config: sac, temporal_smoothness: 1.0, spatial_smoothness: 1.0, smoothness_noise_std: 0.05}
+
 recurrent_sac:
   # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor and reward negative_log (every
   # learning rate 3e-4: neglog_qflr below); the variants spell out reward and critic rate, so their records stay valid

@@ -14,6 +14,7 @@ OUR_ALGORITHMS: dict[str, str] = {
     "recurrent_sac": "sb3_slgail.recurrent_sac:RecurrentSAC",
     "slgail": "sb3_slgail.slgail:SLGAIL",
     "sac_gail": "sb3_slgail.slgail:SACGAIL",
+    "caps_sac": "sb3_slgail.caps_sac:CAPSSAC",
 }
 """The algorithms of this package, ``name -> "module:Class"``."""
 

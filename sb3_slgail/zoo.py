@@ -89,6 +89,7 @@ __all__ = [
     "ZooExperimentManager",
     "ReplayFreeLoader",
     "constructor_arguments",
+    "HYPERPARAMETERS_OF",
     "default_config",
     "prepare_storage",
     "register",
@@ -96,6 +97,7 @@ __all__ = [
     "sweep_storage",
     "train",
     "enjoy",
+    "sample_caps_sac_params",
     "sample_recurrent_sac_params",
     "sample_sac_gail_params",
     "sample_slgail_params",
@@ -191,6 +193,24 @@ def sample_sac_gail_params(trial: optuna.Trial, n_actions: int, n_envs: int, add
     return {**_sample_sac_core(trial), "policy_kwargs": dict(net_arch=_sample_net_arch(trial)), **_sample_adversarial(trial)}
 
 
+def sample_caps_sac_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Dict[str, Any]:
+    """Optuna sampler for :class:`~sb3_slgail.CAPSSAC`: SAC's core settings and the two CAPS weights and σ.
+
+    :param trial: the Optuna trial
+    :param n_actions: action dimension (unused)
+    :param n_envs: number of training envs (unused)
+    :param additional_args: the zoo's extra arguments (unused)
+    :return: constructor keyword arguments
+    """
+    return {
+        **_sample_sac_core(trial),
+        "policy_kwargs": dict(net_arch=_sample_net_arch(trial)),
+        "temporal_smoothness": trial.suggest_float("temporal_smoothness", 0.01, 10.0, log=True),
+        "spatial_smoothness": trial.suggest_float("spatial_smoothness", 0.01, 10.0, log=True),
+        "smoothness_noise_std": trial.suggest_categorical("smoothness_noise_std", [0.01, 0.05, 0.1, 0.2]),
+    }
+
+
 def sample_slgail_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Dict[str, Any]:
     """Optuna sampler for :class:`~sb3_slgail.SLGAIL`: RecurrentSAC's space and the discriminator's.
 
@@ -207,6 +227,7 @@ SAMPLERS: Dict[str, Callable[..., Dict[str, Any]]] = {
     "recurrent_sac": sample_recurrent_sac_params,
     "sac_gail": sample_sac_gail_params,
     "slgail": sample_slgail_params,
+    "caps_sac": sample_caps_sac_params,
 }
 
 
@@ -231,14 +252,25 @@ def _trial_converter(sampler: Callable[..., Dict[str, Any]]) -> Callable[[Dict[s
     return lambda params: sampler(optuna.trial.FixedTrial(params), 0, 1, {})
 
 
+HYPERPARAMETERS_OF: Dict[str, str] = {"caps_sac": "sac"}
+"""Algorithms that take another one's hyperparameters (and add their own, with defaults): with no config file
+of their own they read that one's, ours or rl_zoo3's (``--algo caps_sac --env HalfCheetah-v4`` trains with the
+zoo's tuned SAC values)."""
+
+
 def default_config(algo: str, env_id: str, zoo_default: str) -> str:
     """``ZOO_CONFIGS/<algo>.yml`` if it has an entry for ``env_id`` (or the zoo has no file for ``algo``),
     else rl_zoo3's own ``zoo_default``, so e.g. ``--algo sac --env HalfCheetah-v4`` keeps the zoo's values.
+    An algorithm of :data:`HYPERPARAMETERS_OF` without a file of its own, here or in the zoo, reads the
+    config its hyperparameters come from.
 
     :param algo: algorithm name
     :param env_id: gym id
     :param zoo_default: the path rl_zoo3 would read
     """
+    source = HYPERPARAMETERS_OF.get(algo)
+    if source is not None and not (ZOO_CONFIGS / f"{algo}.yml").is_file() and not Path(zoo_default).is_file():
+        return default_config(source, env_id, str(Path(zoo_default).with_name(f"{source}.yml")))
     ours = ZOO_CONFIGS / f"{algo}.yml"
     if not ours.is_file():
         return zoo_default

@@ -17,7 +17,7 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 
-from sb3_slgail import SACGAIL, SLGAIL, RecurrentSAC
+from sb3_slgail import CAPSSAC, SACGAIL, SLGAIL, RecurrentSAC
 from sb3_slgail.demonstrations import collect_demonstrations
 
 EPISODE_LENGTH = 10
@@ -32,7 +32,7 @@ SPACES: Dict[str, Tuple[spaces.Space, spaces.Box]] = {
     "dict": (spaces.Dict({"vector": spaces.Box(-1.0, 1.0, (3,), np.float32), "image": IMAGE}), VECTOR_ACTIONS),
 }
 
-ALGORITHMS = [RecurrentSAC, SLGAIL, SACGAIL, SAC]
+ALGORITHMS = [RecurrentSAC, SLGAIL, SACGAIL, CAPSSAC, SAC]
 RECURRENT = (RecurrentSAC, SLGAIL)
 ADVERSARIAL = (SLGAIL, SACGAIL)
 

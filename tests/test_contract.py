@@ -1,4 +1,4 @@
-"""SB3's algorithm contract for RecurrentSAC, SLGAIL and SACGAIL, with SB3's SAC as the control.
+"""SB3's algorithm contract for RecurrentSAC, SLGAIL, SACGAIL and CAPSSAC, with SB3's SAC as the control.
 
 What SB3's own test suite checks of SAC (tests/test_save_load.py, test_predict.py, test_spaces.py,
 test_deterministic.py, test_train_eval_mode.py, test_vec_normalize.py, test_callbacks.py ...), written here

@@ -32,6 +32,8 @@ def test_zoo_configs_are_package_data_and_the_default_config():
     tomllib = pytest.importorskip("tomllib")  # Python 3.11+
     from pathlib import Path
 
+    import rl_zoo3
+
     import sb3_slgail
     from sb3_slgail.zoo import ZOO_CONFIGS, default_config
 
@@ -39,6 +41,11 @@ def test_zoo_configs_are_package_data_and_the_default_config():
     for algo in ("sac", "recurrent_sac", "sac_gail", "slgail"):
         assert default_config(algo, "PhantomOmniTracking-v0", "zoo/x.yml") == str(ZOO_CONFIGS / f"{algo}.yml")
     assert default_config("sac", "HalfCheetah-v4", __file__) == __file__  # the zoo's own entry for other envs
+    # CAPSSAC takes SAC's hyperparameters: ours for the Phantom Omni, the zoo's tuned SAC values elsewhere
+    zoo = Path(rl_zoo3.__file__).parent / "hyperparams"
+    assert not (zoo / "caps_sac.yml").exists()
+    assert default_config("caps_sac", "PhantomOmniTracking-v0", str(zoo / "caps_sac.yml")) == str(ZOO_CONFIGS / "sac.yml")
+    assert default_config("caps_sac", "HalfCheetah-v4", str(zoo / "caps_sac.yml")) == str(zoo / "sac.yml")
     # every config file is named by the wheel's package-data globs
     root = Path(__file__).resolve().parent.parent
     globs = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["sb3_slgail"]

@@ -87,7 +87,18 @@ def test_a_variant_can_start_from_another_packaged_config_folder():
         sweep.zoo_entry("sac", base="no_such_folder")
 
 
-@pytest.mark.parametrize("algo,variant", [(a, v) for a in ("sac", "recurrent_sac") for v in GENERAL_VARIANTS[a]])
+def test_a_variant_can_start_from_another_algorithms_packaged_config():
+    """``config: sac`` trains CAPSSAC on the general SAC's file, with the variant's CAPS weights on top."""
+    entry = sweep.variant_config("caps_sac", "exp_caps1", GENERAL_VARIANTS, eval_freq=1000)
+    general_sac = sweep.zoo_entry("sac", base="general")
+    assert "config" not in entry and "base" not in entry
+    assert {key: entry[key] for key in general_sac if key != "callback"} == {k: v for k, v in general_sac.items() if k != "callback"}
+    assert (entry["temporal_smoothness"], entry["spatial_smoothness"], entry["smoothness_noise_std"]) == (1.0, 1.0, 0.05)
+    with pytest.raises(ValueError, match="no packaged zoo config for 'caps_sac'"):
+        sweep.variant_config("caps_sac", "plain", {"caps_sac": {"plain": {"base": "general"}}}, eval_freq=1000)
+
+
+@pytest.mark.parametrize("algo,variant", [(a, v) for a in ("sac", "caps_sac", "recurrent_sac") for v in GENERAL_VARIANTS[a]])
 def test_the_general_variants_train_with_the_reward_they_are_named_after(algo, variant):
     reward = {"exp": "exp", "negdist": "negative_distance", "neglog": "negative_log"}[variant.split("_")[0]]
     assert sweep.variant_config(algo, variant, GENERAL_VARIANTS, eval_freq=1000)["env_kwargs"]["reward"] == reward

@@ -167,7 +167,9 @@ def variant_config(algo: str, variant: str, variants: Mapping[str, Mapping[str, 
     """The zoo entry a variant trains with, its protocol learning curve added.
 
     A variant's ``base`` key picks another packaged config folder (``base: general``:
-    ``zoo_configs/general/<algo>.yml``) for :func:`apply_variant`'s changes.
+    ``zoo_configs/general/<algo>.yml``) for :func:`apply_variant`'s changes, and its ``config`` key another
+    algorithm's file in it (``config: sac``: ``zoo_configs/[<base>/]sac.yml``, for an algorithm that takes
+    SAC's hyperparameters and more, as ``caps_sac``).
 
     The curve is evaluated from the training's protocol start (``training_starts.initial_theta``) when
     the variant changes it, else from the paper's.
@@ -177,7 +179,8 @@ def variant_config(algo: str, variant: str, variants: Mapping[str, Mapping[str, 
     if variant not in variants[algo]:
         raise ValueError(f"unknown variant {variant!r} of {algo}; known: {sorted(variants[algo])}")
     changes = dict(variants[algo][variant])
-    entry = apply_variant(zoo_entry(algo, env_id, changes.pop("base", None)), changes)
+    base, config = changes.pop("base", None), changes.pop("config", algo)
+    entry = apply_variant(zoo_entry(config, env_id, base), changes)
     starts = training_starts_options(entry) or {}
     curve: dict[str, Any] = {"eval_freq": int(eval_freq)}
     if "initial_theta" in starts:

@@ -408,8 +408,16 @@ class SACBase(SAC):
             with frozen(self._critic_parameters()):
                 min_q_pi = th.cat(self.critic(batch.observations, actions_pi), dim=1).min(dim=1, keepdim=True).values
             actor_loss = (ent_coef * log_prob - min_q_pi).mean() + self._actor_regularization(min_q_pi)
+        smoothness, smoothness_records = self._action_smoothness(batch, mean_actions)
+        actor_loss = actor_loss + smoothness
+        records.update(smoothness_records)
         records["actor_loss"] = self._optimizer_step(self.actor.optimizer, actor_loss, "actor loss")
         return records
+
+    def _action_smoothness(self, batch: ReplayBufferSamples, mean_actions: th.Tensor) -> Tuple[th.Tensor | float, Dict[str, float]]:
+        """A smoothness term added to the actor's loss on a flat batch, and what it logs (none here; CAPS in
+        :class:`~sb3_slgail.caps_sac.CAPSSAC`). ``mean_actions``: the actor's Gaussian mean at the batch's states."""
+        return 0.0, {}
 
     def _actor_regularization(self, q_values: th.Tensor, mask: Optional[th.Tensor] = None) -> th.Tensor | float:
         """A term added to the actor's loss (none here; GAIL's behaviour-cloning term). ``q_values``: the batch's
