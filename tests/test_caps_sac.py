@@ -137,3 +137,23 @@ def test_the_noise_is_measured_in_the_units_the_policy_sees():
 
 def test_it_is_registered_for_the_zoo_and_the_file_checks():
     assert algorithm_class("caps_sac") is CAPSSAC
+
+
+class _Alternating:
+    """A "model" whose deterministic action flips between −1 and +1 every step."""
+
+    def __init__(self):
+        self.sign = 1.0
+
+    def predict(self, obs, deterministic=True):
+        self.sign = -self.sign
+        return np.array([self.sign], dtype=np.float32), None
+
+
+def test_the_pendulum_benchmark_measures_the_action_change_per_step():
+    from benchmark_scripts import load_benchmark
+
+    benchmark = load_benchmark("caps_pendulum.py", "caps_pendulum")
+    result = benchmark.evaluate(_Alternating(), episodes=1)
+    assert result["action_change"] == pytest.approx(2.0)
+    assert -2000 < result["return"] < 0
