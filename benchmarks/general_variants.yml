@@ -61,6 +61,9 @@ caps_sac:
   # and nearby-state actions close to each other (CAPS, lambda_T = lambda_S = 1, sigma 0.05 of VecNormalize's units),
   # against the general SAC's chatter without a reward term (the torque-rate penalties cost cells)
   exp_caps1: {base: general, config: sac, temporal_smoothness: 1.0, spatial_smoothness: 1.0, smoothness_noise_std: 0.05}
+  # a tenth of the weights: on the shipped general SAC's protocol rollout |dQ/da| is 0.55 (median; 90th percentile 1.2),
+  # so lambda 1 outweighs the critic's pull on every chattering step and 0.1 brackets it from below
+  exp_caps01: {base: general, config: sac, temporal_smoothness: 0.1, spatial_smoothness: 0.1, smoothness_noise_std: 0.05}
 
 recurrent_sac:
   # zoo_configs/general/recurrent_sac.yml is general SAC's recipe with the LSTM actor and reward negative_log (every
