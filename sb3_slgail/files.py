@@ -203,10 +203,12 @@ def saved_policy_name(data: Dict[str, Any]) -> Optional[str]:
     return None
 
 
-def _policy_names(algorithm: Type[BaseAlgorithm]) -> set:
-    """The policy classes ``algorithm`` builds (``policy_aliases``) and those its earlier versions saved
-    (``compatible_policies``), as ``module:qualname``."""
-    policies = [*getattr(algorithm, "policy_aliases", {}).values(), *getattr(algorithm, "compatible_policies", ())]
+def _policy_names(algorithm: Type[BaseAlgorithm], built_only: bool = False) -> set:
+    """The policy classes ``algorithm`` builds (``policy_aliases``) and, unless ``built_only``, those its earlier
+    versions saved (``compatible_policies``), as ``module:qualname``."""
+    policies = [*getattr(algorithm, "policy_aliases", {}).values()]
+    if not built_only:
+        policies += [*getattr(algorithm, "compatible_policies", ())]
     return {f"{p.__module__}:{p.__qualname__}" for p in policies}
 
 
@@ -241,7 +243,10 @@ def check_model_file(path: PathOrFile, algorithm: Type[BaseAlgorithm]) -> None:
     policy = saved_policy_name(metadata["data"])
     adversarial = DISCRIMINATOR_ENTRY in metadata["names"]
     known = _known_algorithms()
-    owners = [
+    # Who saved it: the algorithms that build this policy today, else those that load it (an older save of theirs)
+    owners = [name for name, cls in known.items()
+              if policy in _policy_names(cls, built_only=True) and _is_adversarial(cls) == adversarial]
+    owners = owners or [
         name for name, cls in known.items() if policy in _policy_names(cls) and _is_adversarial(cls) == adversarial
     ]
     # A policy no registered algorithm uses (a custom one) is not judged; the discriminator always is.

@@ -27,7 +27,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from pendulum_expert import PendulumExpert
-from sb3_slgail import SACGAIL, SLGAIL, RecurrentSAC
+from sb3_slgail import CAPSSAC, SACGAIL, SLGAIL, RecurrentSAC
 from slgail_paper.agents import load_agent
 from sb3_slgail.callbacks import AtomicCheckpointCallback, DivergenceCallback
 from sb3_slgail.checkpoints import Checkpoint, continue_learning, latest_checkpoint, resume
@@ -70,6 +70,7 @@ def zips(tmp_path_factory, demos) -> Dict[str, Path]:
         "sac_gail": SACGAIL("MlpPolicy", "Pendulum-v1", demonstrations=demos, disc_batch_size=32,
                             policy_kwargs=SMALL_NET, **SMALL),
         "slgail": tiny_recurrent(cls=SLGAIL, demonstrations=demos, disc_batch_size=32),
+        "caps_sac": CAPSSAC("MlpPolicy", "Pendulum-v1", policy_kwargs=SMALL_NET, **SMALL),
     }
     for name, model in models.items():
         model.save(folder / f"{name}.zip")
@@ -154,6 +155,9 @@ def test_corrupt_model_zips_are_named(tmp_path, zips, algo, case, message):
         ("slgail", RecurrentSAC, "a model saved by slgail \\(.*with a discriminator\\), not by RecurrentSAC"),
         ("sac_gail", SAC, "a model saved by sac_gail .*not by SAC"),
         ("sac_gail", SLGAIL, "a model saved by sac_gail .*not by SLGAIL"),
+        # CAPSSAC also loads SB3 SAC zips (their policy is in its compatible_policies), but sac is who saved one
+        ("caps_sac", RecurrentSAC, "a model saved by caps_sac \\(policy sb3_slgail.common.critics:MlpPolicy, without a discriminator\\), not by RecurrentSAC"),
+        ("caps_sac", SACGAIL, "a model saved by caps_sac .*not by SACGAIL"),
     ],
 )
 def test_model_of_another_algorithm_is_named(zips, saved, loader, message):
@@ -169,7 +173,8 @@ def test_model_for_another_env_is_named(zips, algo, cls):
 
 
 def test_matching_models_load(zips, demos):
-    for name, cls in [("sac", SAC), ("recurrent_sac", RecurrentSAC), ("sac_gail", SACGAIL), ("slgail", SLGAIL)]:
+    for name, cls in [("sac", SAC), ("recurrent_sac", RecurrentSAC), ("sac_gail", SACGAIL), ("slgail", SLGAIL),
+                      ("caps_sac", CAPSSAC)]:
         kwargs = {"demonstrations": demos} if name in ("sac_gail", "slgail") else {}
         assert type(load_model(cls, zips[name], env=gym.make("Pendulum-v1"), **kwargs)) is cls
 
