@@ -157,3 +157,9 @@ def test_the_pendulum_benchmark_measures_the_action_change_per_step():
     result = benchmark.evaluate(_Alternating(), episodes=1)
     assert result["action_change"] == pytest.approx(2.0)
     assert -2000 < result["return"] < 0
+
+
+def test_numpy_scalars_are_weights_too():
+    """A weight read from an Optuna trial or a numpy computation is a numpy scalar."""
+    model = _model(temporal_smoothness=np.float32(0.5), spatial_smoothness=np.float64(0.25))
+    assert model.smoothness == ActionSmoothness(0.5, 0.25, 0.05)

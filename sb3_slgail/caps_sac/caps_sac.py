@@ -27,7 +27,8 @@ class CAPSSAC(SACBase):
 
     :param policy: The policy model to use (``"MlpPolicy"``, ``"CnnPolicy"``, ``"MultiInputPolicy"``)
     :param env: The environment to learn from (if registered in Gym, can be str)
-    :param temporal_smoothness: λ_T, the weight of the temporal term (0: none)
+    :param temporal_smoothness: λ_T, the weight of the temporal term (0: none). The weights act against the critic's
+        pull on the action, ‖∂Q/∂a‖: well above it early in training, the smoothest policy, a constant one, wins
     :param spatial_smoothness: λ_S, the weight of the spatial term (0: none)
     :param smoothness_noise_std: σ of the nearby states s̃, in the units the actor sees (normalised ones under
         ``VecNormalize``; for pixel observations a share of their 0–255 range)
@@ -40,8 +41,8 @@ class CAPSSAC(SACBase):
         self,
         policy: Union[str, type[SACPolicy]],
         env: Union[GymEnv, str],
-        temporal_smoothness: float = 1.0,
-        spatial_smoothness: float = 1.0,
+        temporal_smoothness: float = 0.1,
+        spatial_smoothness: float = 0.1,
         smoothness_noise_std: float = 0.05,
         _init_setup_model: bool = True,
         **kwargs: Any,

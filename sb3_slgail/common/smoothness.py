@@ -19,20 +19,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Dict, Union
 
-import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.preprocessing import is_image_space
 
+from sb3_slgail.common.checks import check_weight
+
 __all__ = ["ActionSmoothness", "perturbed_observations"]
 
 Observations = Union[th.Tensor, Dict[str, th.Tensor]]
-
-
-def _checked_weight(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not np.isfinite(value) or value < 0:
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    return float(value)
 
 
 def _observation_scale(space: spaces.Space) -> float:
@@ -67,9 +62,9 @@ class ActionSmoothness:
     noise_std: float = 0.05
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "temporal", _checked_weight("temporal_smoothness", self.temporal))
-        object.__setattr__(self, "spatial", _checked_weight("spatial_smoothness", self.spatial))
-        noise_std = _checked_weight("smoothness_noise_std", self.noise_std)
+        object.__setattr__(self, "temporal", check_weight("temporal_smoothness", self.temporal, "no temporal term"))
+        object.__setattr__(self, "spatial", check_weight("spatial_smoothness", self.spatial, "no spatial term"))
+        noise_std = check_weight("smoothness_noise_std", self.noise_std, "only without the spatial term")
         if self.spatial > 0 and noise_std == 0:
             raise ValueError("smoothness_noise_std must be > 0 when spatial_smoothness is > 0 (s̃ would equal s)")
         object.__setattr__(self, "noise_std", noise_std)

@@ -21,6 +21,7 @@ except ModuleNotFoundError as exc:  # pip cannot install imitation 1.0.1 with it
     ) from exc
 
 from sb3_slgail.behavior_cloning import cloning_error
+from sb3_slgail.common.checks import check_fraction, check_weight
 from sb3_slgail.common.recurrent_types import RecurrentStates
 from sb3_slgail.demonstrations import (
     DemonstrationError,
@@ -37,20 +38,6 @@ __all__ = ["AdversarialImitationMixin", "DEFAULT_REWARD_NET_KWARGS"]
 
 DEFAULT_REWARD_NET_KWARGS: dict[str, Any] = {"hid_sizes": (256,)}
 """The paper's discriminator: one fully connected hidden layer, then the output (§3.3)."""
-
-
-def _check_weight(name: str, value: Any, zero_means: str) -> None:
-    """A loss or reward weight must be a finite number >= 0 (not a bool)."""
-    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not (is_number and np.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0 (0: {zero_means}), got {value!r}")
-
-
-def _check_fraction(name: str, value: Any) -> None:
-    """A share of a batch must be a number in [0, 1) (not a bool)."""
-    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not (is_number and 0 <= value < 1):
-        raise ValueError(f"{name} must be a number in [0, 1) (0: none), got {value!r}")
 
 
 def _appended(batch: Any, rows: dict[str, th.Tensor | None]) -> Any:
@@ -120,10 +107,10 @@ class AdversarialImitationMixin:
             raise ValueError(f"n_disc_updates must be >= 0, got {n_disc_updates}")
         if disc_train_freq < 1:
             raise ValueError(f"disc_train_freq must be >= 1 (generator gradient steps), got {disc_train_freq}")
-        _check_weight("env_reward_weight", env_reward_weight, "the discriminator's reward alone")
-        _check_weight("bc_weight", bc_weight, "no behaviour-cloning term")
-        _check_weight("replay_bc_weight", replay_bc_weight, "no replay behaviour-cloning term")
-        _check_fraction("expert_batch_fraction", expert_batch_fraction)
+        check_weight("env_reward_weight", env_reward_weight, "the discriminator's reward alone")
+        check_weight("bc_weight", bc_weight, "no behaviour-cloning term")
+        check_weight("replay_bc_weight", replay_bc_weight, "no replay behaviour-cloning term")
+        check_fraction("expert_batch_fraction", expert_batch_fraction)
         if reward_net is not None and not isinstance(reward_net, RewardNet):
             raise ValueError(f"reward_net must be an imitation RewardNet instance, got {type(reward_net).__name__}")
         if reward_net is not None:
