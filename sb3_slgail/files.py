@@ -244,11 +244,9 @@ def check_model_file(path: PathOrFile, algorithm: Type[BaseAlgorithm]) -> None:
     adversarial = DISCRIMINATOR_ENTRY in metadata["names"]
     known = _known_algorithms()
     # Who saved it: the algorithms that build this policy today, else those that load it (an older save of theirs)
-    owners = [name for name, cls in known.items()
-              if policy in _policy_names(cls, built_only=True) and _is_adversarial(cls) == adversarial]
-    owners = owners or [
-        name for name, cls in known.items() if policy in _policy_names(cls) and _is_adversarial(cls) == adversarial
-    ]
+    kin = {name: cls for name, cls in known.items() if _is_adversarial(cls) == adversarial}
+    owners = ([name for name, cls in kin.items() if policy in _policy_names(cls, built_only=True)]
+              or [name for name, cls in kin.items() if policy in _policy_names(cls)])
     # A policy no registered algorithm uses (a custom one) is not judged; the discriminator always is.
     policy_fits = policy in _policy_names(algorithm) or not any(policy in _policy_names(cls) for cls in known.values())
     if policy_fits and _is_adversarial(algorithm) == adversarial:

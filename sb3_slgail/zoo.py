@@ -142,6 +142,11 @@ def _sample_net_arch(trial: optuna.Trial) -> list:
     ]
 
 
+def _sample_sac_mlp(trial: optuna.Trial) -> Dict[str, Any]:
+    """SAC's core settings and the MLP's width (the flat SAC algorithms' shared space)."""
+    return {**_sample_sac_core(trial), "policy_kwargs": dict(net_arch=_sample_net_arch(trial))}
+
+
 def _sample_adversarial(trial: optuna.Trial) -> Dict[str, Any]:
     """The discriminator's settings (``disc_batch_size`` is kept from the config)."""
     return {
@@ -190,7 +195,7 @@ def sample_sac_gail_params(trial: optuna.Trial, n_actions: int, n_envs: int, add
     :param additional_args: the zoo's extra arguments (unused)
     :return: constructor keyword arguments
     """
-    return {**_sample_sac_core(trial), "policy_kwargs": dict(net_arch=_sample_net_arch(trial)), **_sample_adversarial(trial)}
+    return {**_sample_sac_mlp(trial), **_sample_adversarial(trial)}
 
 
 def sample_caps_sac_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Dict[str, Any]:
@@ -203,8 +208,7 @@ def sample_caps_sac_params(trial: optuna.Trial, n_actions: int, n_envs: int, add
     :return: constructor keyword arguments
     """
     return {
-        **_sample_sac_core(trial),
-        "policy_kwargs": dict(net_arch=_sample_net_arch(trial)),
+        **_sample_sac_mlp(trial),
         "temporal_smoothness": trial.suggest_float("temporal_smoothness", 0.01, 10.0, log=True),
         "spatial_smoothness": trial.suggest_float("spatial_smoothness", 0.01, 10.0, log=True),
         "smoothness_noise_std": trial.suggest_categorical("smoothness_noise_std", [0.01, 0.05, 0.1, 0.2]),
